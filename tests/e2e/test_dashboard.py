@@ -136,3 +136,42 @@ def test_campaign_page_highlights_the_robust_design(server: Server, browser: Bro
     )
     screenshot(page, "campaign-page")
     assert browser.console_errors == []
+
+
+SURROGATE = {
+    "problem": "P1",
+    "speeds": [2.152],
+    "fidelity": "empirical",
+    "strategy": "surrogate",
+    "budget": 8,
+    "batch_size": 2,
+    "initial_points": 4,
+    "seed": 2,
+}
+
+
+def test_surrogate_study_shows_predictions_beside_results(server: Server, browser: Browser) -> None:
+    page = browser.page
+    study = server.post("/studies", SURROGATE)
+    wait_for(lambda: server.get(f"/studies/{study['id']}")["status"] == "completed", 300,
+             "the surrogate study")
+    page.goto(f"{server.base}/ui/#/studies/{study['id']}")
+    page.wait_for_selector("#candidates-table th[data-key='prediction']", timeout=WAIT)
+    settings = page.text_content("#settings") or ""
+    assert "surrogate search over empirical" in settings
+    assert "8 of 8 evaluations spent" in settings and "budget spent" in settings
+    # The latest generation's candidates: the model's prediction and its uncertainty beside
+    # the computed fitness, in numbers.
+    heads = page.eval_on_selector_all("#candidates-table th", "ths => ths.map(t => t.dataset.key)")
+    assert {"fitness", "prediction", "prediction_std"} <= set(heads)
+    cells = page.eval_on_selector_all(
+        "#candidates-table tbody tr",
+        f"rows => rows.map(r => r.children[{heads.index('prediction')}].textContent)",
+    )
+    assert cells and all(c.strip() not in ("", "-") for c in cells)
+    # The model's error per generation, as the study went.
+    gen_heads = page.eval_on_selector_all(
+        "#generations-table th", "ths => ths.map(t => t.dataset.key)")
+    assert "model_error" in gen_heads
+    screenshot(page, "surrogate-study-page")
+    assert browser.console_errors == []
