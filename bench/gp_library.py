@@ -101,34 +101,43 @@ def smt_two(space: ModelSpace) -> Predict:
 
 
 def leave_one_out(
-    predict: Predict, fine: dict[tuple[float, ...], float], coarse: dict[tuple[float, ...], float]
+    predict: Predict,
+    fine: dict[tuple[float, ...], float],
+    coarse: dict[tuple[float, ...], float],
+    held_out: list[tuple[float, ...]],
 ) -> tuple[list[float], float]:
     keys = list(fine)
     errors: list[float] = []
     seconds = 0.0
     xc = np.array(list(coarse))
     yc = np.array(list(coarse.values()))
-    for i, key in enumerate(keys):
-        rest = keys[:i] + keys[i + 1 :]
+    for key in held_out:
+        rest = [k for k in keys if k != key]
         xf = np.array(rest)
         yf = np.array([fine[k] for k in rest])
         t = time.perf_counter()
         value = predict(xf, yf, xc, yc, np.array(key))
         seconds += time.perf_counter() - t
         errors.append(value - fine[key])
-    return errors, seconds / len(keys)
+    return errors, seconds / len(held_out)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--database", type=Path, default=Path("results/demo/hullopt.db"))
     parser.add_argument("--output", type=Path, default=Path("results/bench/gp_library.json"))
+    parser.add_argument("--folds", type=int, default=0,
+                        help="hold out only this many rans-axi hulls, evenly spread over the "
+                        "search's order (0: every one); SMT's MFK takes tens of seconds a fit")
     args = parser.parse_args()
     warnings.filterwarnings("ignore")
     data = load(args.database)
     fine, coarse = data[FINE], data[COARSE]
     print(f"{args.database}: {len(fine)} rans-axi and {len(coarse)} rans-axi-coarse hulls "
-          f"(P1, 2.152 m/s); leave-one-out over the rans-axi ones")
+          f"(P1, 2.152 m/s); leave-one-out, {args.folds or len(fine)} rans-axi hulls held out")
+    keys = list(fine)
+    if args.folds and args.folds < len(keys):
+        keys = [keys[round(i)] for i in np.linspace(0, len(keys) - 1, args.folds)]
     space = ModelSpace(P1)
     rows = []
     for name, make in (
@@ -137,10 +146,10 @@ def main() -> None:
         ("scikit-learn recursive, coarse < rans-axi", ours_two),
         ("SMT MFK, coarse < rans-axi", smt_two),
     ):
-        errors, seconds = leave_one_out(make(space), fine, coarse)
+        errors, seconds = leave_one_out(make(space), fine, coarse, keys)
         e = np.array(errors)
-        best = sorted(fine, key=fine.__getitem__)[: max(3, len(fine) // 4)]
-        near = np.array([errors[list(fine).index(k)] for k in best])
+        best = sorted(keys, key=fine.__getitem__)[: max(3, len(keys) // 4)]
+        near = np.array([errors[keys.index(k)] for k in best])
         row = {
             "model": name,
             "rmse": float(np.sqrt(np.mean(e**2))),

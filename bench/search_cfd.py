@@ -69,7 +69,13 @@ def one_run(strategy: str, seed: int, budget: int, out: Path, workers: int) -> d
         with session_scope(sessions) as session:
             study_id = create_study(session, spec).id
         Coordinator(sessions, executor).run(study_id)
-    wall = time.perf_counter() - t0
+    return summarise(strategy, seed, sessions, study_id, time.perf_counter() - t0)
+
+
+def summarise(
+    strategy: str, seed: int, sessions: Any, study_id: str, wall: float
+) -> dict[str, Any]:
+    """One finished run's figures, from its database."""
     with session_scope(sessions) as session:
         study = session.get(Study, study_id)
         assert study is not None
@@ -117,13 +123,28 @@ def main() -> None:
     parser.add_argument("--budget", type=int, default=60)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument(
-        "--strategies", nargs="+", default=["surrogate", "surrogate-rans-axi-only", "ga"]
+        "--strategies", nargs="*", default=["surrogate", "surrogate-rans-axi-only", "ga"]
     )
     parser.add_argument("--output", type=Path, default=Path("results/bench-search-cfd"))
+    parser.add_argument(
+        "--import", dest="imports", nargs="*", default=[], metavar="STRATEGY:SEED:DATABASE",
+        help="take a finished run from a study database (e.g. the main job's results/demo/"
+        "hullopt.db, which is the surrogate strategy at budget 40, seed 1) instead of rerunning "
+        "it; its wall time is not known and is reported as 0",
+    )
     args = parser.parse_args()
     args.output.mkdir(parents=True, exist_ok=True)
     report = args.output / "search_cfd.json"
     runs: list[dict[str, Any]] = json.loads(report.read_text()) if report.exists() else []
+    for item in args.imports:
+        strategy, seed_text, db_path = item.split(":", 2)
+        _engine, sessions = open_database(f"sqlite:///{db_path}")
+        with session_scope(sessions) as session:
+            study_id = session.scalars(select(Study.id)).one()  # a run's database holds one
+        run = summarise(strategy, int(seed_text), sessions, study_id, 0.0)
+        runs = [r for r in runs if (r["strategy"], r["seed"]) != (strategy, int(seed_text))]
+        runs.append(run)
+        report.write_text(json.dumps(runs, indent=1))
     done = {(r["strategy"], r["seed"], r["evaluations"] >= args.budget) for r in runs}
     for strategy in args.strategies:
         for seed in range(args.first_seed, args.first_seed + args.seeds):
