@@ -6,6 +6,12 @@ same key and the same request (method, path and body, compared by a hash of the 
 JSON) gets the stored response again, with `Idempotent-Replayed: true`. The same key with a
 different request is refused with 422 naming the key. Two identical requests racing each
 other: the second to commit trips the key's primary key, rolls back, and replays the first.
+
+A retry gets the original's response whatever the limits say now: if the request is refused
+(a limit, a conflict), the key is looked up again before the refusal is answered. The limits
+lock the team (api/limits.py::lock_team) before they count, so a retry that raced its original
+counts after the original committed, and finds the original's key then; a retry never counts
+against a limit the study it asks for already holds.
 """
 
 from __future__ import annotations
@@ -17,7 +23,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Annotated, Any
 
-from fastapi import Depends, Header, Request
+from fastapi import Depends, Header, HTTPException, Request
 from fastapi.exceptions import RequestValidationError
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
@@ -83,7 +89,17 @@ class Idempotency:
         replayed = self.replay(session)
         if replayed is not None:
             return replayed
-        body, location = make()
+        try:
+            body, location = make()
+        except (RequestValidationError, HTTPException):
+            if self.key is None:
+                raise
+            # The original may have committed while this retry waited for the team's lock.
+            session.rollback()
+            replayed = self.replay(session)
+            if replayed is not None:
+                return replayed
+            raise
         return self.commit(session, status_code, body, location=location)
 
     def commit(

@@ -12,9 +12,10 @@ from collections.abc import Sequence
 from typing import Any
 
 from fastapi.exceptions import RequestValidationError
-from sqlalchemy import func, select
+from sqlalchemy import Integer, cast, func, select, update
 from sqlalchemy.orm import Session
 
+from services.queued_work import queued_work
 from shared.campaign_spec import CampaignSpec
 from shared.comparison_spec import ComparisonSpec, DesignRef
 from shared.db.models import STUDY_ACTIVE, Study, Team
@@ -22,7 +23,8 @@ from shared.operating import OperatingPoint
 from shared.settings import Settings
 from shared.study_spec import StudySpec
 
-#: Study states that hold (or will soon hold) workers.
+#: The first key of PostgreSQL's advisory locks that serialise one team's limit checks.
+_TEAM_LOCK_CLASS = 0x68756C6C  # "hull"
 
 
 def _error(loc: tuple[str | int, ...], what: str, got: int, limit: int, setting: str) -> Any:
@@ -131,14 +133,32 @@ def check_comparison(spec: ComparisonSpec, settings: Settings) -> None:
     _raise(errors)
 
 
+def lock_team(session: Session, owner: str) -> None:
+    """Hold the team's lock until the transaction ends, so that two requests of one team that
+    count its studies or work count one after the other (the count, the new rows and the
+    commit happen under it).
+
+    PostgreSQL: a transaction-scoped advisory lock on the team's name (the team needs no row;
+    open mode's "local" has none). SQLite: a write to the team's table, which takes the
+    database's one write lock (as BEGIN IMMEDIATE would) at the request's first write, before
+    anything is counted; a second request waits for the first to commit (busy timeout)."""
+    if session.get_bind().dialect.name == "postgresql":
+        session.execute(
+            select(
+                func.pg_advisory_xact_lock(cast(_TEAM_LOCK_CLASS, Integer), func.hashtext(owner))
+            )
+        )
+    else:
+        session.execute(update(Team).where(Team.name == owner).values(name=Team.name))
+
+
 def check_running_studies(
     session: Session, owner: str, settings: Settings, adding: int = 1
 ) -> None:
     """Refuse `adding` more active studies if the team would then have more than its limit.
 
-    The team's row is locked first (PostgreSQL), so two requests racing each other count one
-    after the other; SQLite (the single-user embedded default) has no row locks."""
-    session.get(Team, owner, with_for_update=True)
+    The team is locked first (`lock_team`), so racing requests count one after the other."""
+    lock_team(session, owner)
     active = session.scalar(
         select(func.count())
         .select_from(Study)
@@ -153,6 +173,40 @@ def check_running_studies(
                     "msg": f"the team has {active} studies queued or running and this would "
                     f"add {adding}, more than this server's limit of {limit} "
                     "(HULLOPT_MAX_RUNNING_STUDIES); cancel one or wait for one to finish",
+                    "type": "limit_exceeded",
+                }
+            ]
+        )
+
+
+class WorkBudget:
+    """The team's budget of queued evaluation work (services/queued_work.py), around a request
+    that queues some: made before the request's rows (it locks the team and measures what is
+    queued), then `check()` once they are flushed, which refuses the request (422; nothing is
+    committed) if it would take the team past HULLOPT_MAX_QUEUED_WORK."""
+
+    def __init__(self, session: Session, owner: str, settings: Settings) -> None:
+        lock_team(session, owner)
+        self.session = session
+        self.owner = owner
+        self.limit = settings.max_queued_work
+        self.before = queued_work(session, owner)
+
+    def check(self) -> None:
+        self.session.flush()
+        after = queued_work(self.session, self.owner)
+        # A request that adds nothing (every point cached) is never refused.
+        if after <= self.limit or after <= self.before + 1e-9:
+            return
+        raise RequestValidationError(
+            [
+                {
+                    "loc": ("max_queued_work",),
+                    "msg": f"the team has {self.before:.0f} core-seconds of evaluation work "
+                    f"queued and this would add {after - self.before:.0f}, more than this "
+                    f"server's limit of {self.limit:.0f} (HULLOPT_MAX_QUEUED_WORK; each "
+                    "evaluation weighed by its preset's measured cost); ask for fewer points "
+                    "or a cheaper fidelity, or wait for queued work to finish",
                     "type": "limit_exceeded",
                 }
             ]

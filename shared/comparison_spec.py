@@ -12,7 +12,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validat
 from shared.designs import TABLE_1, get_design
 from shared.evaluation import DUCT_ANGLE_BOUNDS, HullSpec
 from shared.fidelity import PRESETS
-from shared.operating import MAX_ANGLE, MAX_SPEED, MIN_SPEED, OperatingPoint
+from shared.operating import MAX_ANGLE, MAX_POINTS, MAX_SPEED, MIN_SPEED, OperatingPoint
 from shared.physics.tables import TableLayout, layout
 
 #: Most designs, speeds and angles one comparison may ask for (each cell is an evaluation).
@@ -133,6 +133,15 @@ class ComparisonSpec(BaseModel):
                 raise ValueError(f"table {self.table} is of the bare hull; duct_angle is for 8")
         elif self.designs is None or self.speeds is None:
             raise ValueError("give a table, or designs and speeds")
+        else:
+            points = len(self.speeds) * len(self.angles or [0.0])
+            if points > MAX_POINTS:
+                # each design is one evaluation order, held to POST /evaluations' points
+                raise ValueError(
+                    f"a comparison evaluates each design at most at {MAX_POINTS} operating "
+                    f"points (speeds x angles), this one at {len(self.speeds)} x "
+                    f"{len(self.angles or [0.0])} = {points}"
+                )
         if self.duct_angle is not None and any(a for a in self.angles or []):
             raise ValueError("the ducted propeller is evaluated at 0° only")
         return self

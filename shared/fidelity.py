@@ -36,6 +36,10 @@ class FidelityPreset:
     queue: str
     #: Mesh, model and convergence settings the CFD workers read; None for the empirical kind.
     settings: CfdSettings | None
+    #: Core-seconds one evaluation takes on this project's 2-core host, as measured (README's
+    #: table of presets, docs/validation.md, docs/cfd-3d.md): what the per-team budget of
+    #: queued work weighs each evaluation by (HULLOPT_MAX_QUEUED_WORK). Not in the fingerprint.
+    cost: float
 
     @property
     def solver_version(self) -> str:
@@ -64,6 +68,10 @@ class FidelityPreset:
 
 PRESETS: dict[str, FidelityPreset] = {}
 
+#: A P3 evaluation (the hull with its ducted propeller, self-propelled) costs this many
+#: bare-hull evaluations of the same hull (docs/propulsion.md: 4.1-4.2, measured).
+DUCTED_COST_FACTOR = 4.2
+
 
 def register(preset: FidelityPreset) -> FidelityPreset:
     PRESETS[preset.name] = preset
@@ -77,6 +85,7 @@ EMPIRICAL = register(
         description="ITTC-57 friction x form factor, cross-flow lift, open-water curves (ms)",
         queue="empirical",
         settings=None,
+        cost=0.001,  # milliseconds (docs/empirical.md)
     )
 )
 
@@ -190,6 +199,7 @@ RANS_AXI_COARSE = register(
             ),
             timeout=300.0,
         ),
+        cost=2.9,  # A1, one core (docs/validation.md §1)
     )
 )
 
@@ -208,6 +218,7 @@ RANS_AXI = register(
             ),
             timeout=900.0,
         ),
+        cost=25.1,  # A1, one core (docs/validation.md §1)
     )
 )
 
@@ -228,6 +239,7 @@ RANS_AXI_FINE = register(
             n_procs=2,
             min_cells_parallel=20000,
         ),
+        cost=2 * 1020.0,  # A1: 1020 s on 2 ranks (docs/validation.md §1)
     )
 )
 
@@ -278,6 +290,7 @@ RANS_3D_COARSE = register(
             n_procs=2,
             min_cells_parallel=MIN_CELLS_PARALLEL_3D,
         ),
+        cost=9.4,  # A1 at 6°, one rank (docs/cfd-3d.md)
     )
 )
 
@@ -299,6 +312,7 @@ RANS_3D = register(
             n_procs=2,
             min_cells_parallel=MIN_CELLS_PARALLEL_3D,
         ),
+        cost=297.0,  # A1 at 6°, one rank (docs/cfd-3d.md)
     )
 )
 

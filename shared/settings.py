@@ -71,6 +71,11 @@ class Settings(BaseSettings):
     max_body_bytes: int = Field(default=1 << 20, ge=1024, le=64 << 20)
     #: Studies one team may have queued or running at once.
     max_running_studies: int = Field(default=8, ge=1, le=10_000)
+    #: Core-seconds of evaluation work one team may have queued (orders, comparisons,
+    #: regression cases, a generation of each study), each evaluation weighed by its preset's
+    #: measured cost (services/queued_work.py). The default is a day of one core: 290
+    #: rans-3d evaluations, 3,400 at rans-axi, 29,000 at rans-axi-coarse.
+    max_queued_work: float = Field(default=86_400.0, gt=0, le=1e9)
 
 
 @lru_cache(maxsize=1)

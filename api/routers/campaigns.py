@@ -42,8 +42,10 @@ def post_campaign(
 ) -> Any:
     def make() -> tuple[dict[str, Any], str]:
         limits.check_campaign(spec, settings)
+        budget = limits.WorkBudget(session, owner, settings)
         limits.check_running_studies(session, owner, settings, adding=len(spec.speeds))
         row = create_campaign(session, spec, owner)
+        budget.check()
         body = CampaignOut.model_validate(campaign_view(session, row)).model_dump(mode="json")
         return body, f"/campaigns/{row.id}"
 

@@ -47,7 +47,9 @@ def post_comparison(
 ) -> Any:
     def make() -> tuple[dict[str, Any], str]:
         limits.check_comparison(spec, settings)
+        budget = limits.WorkBudget(session, owner, settings)
         row = create_comparison(session, spec, owner)
+        budget.check()
         body = ComparisonOut.model_validate(comparison_view(session, row)).model_dump(mode="json")
         return body, f"/comparisons/{row.id}"
 

@@ -49,6 +49,7 @@ def post_evaluation(
 ) -> Any:
     def make() -> tuple[dict[str, Any], str]:
         limits.check_evaluation(order_in.operating_points, order_in.hull.offsets, settings)
+        budget = limits.WorkBudget(session, owner, settings)
         order = create_order(
             session,
             order_in.hull.spec(),
@@ -58,6 +59,7 @@ def post_evaluation(
             design=order_in.hull.design,
             owner=owner,
         )
+        budget.check()
         return order_out(order).model_dump(mode="json"), f"/evaluations/{order.id}"
 
     return idem.once(session, 201, make)

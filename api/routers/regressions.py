@@ -80,9 +80,11 @@ def post_regression(
 ) -> Any:
     def make() -> tuple[dict[str, Any], str]:
         studies = _check_limits(spec, settings)
+        budget = limits.WorkBudget(session, owner, settings)
         if studies:
             limits.check_running_studies(session, owner, settings, adding=studies)
         row = create_regression(session, spec, owner)
+        budget.check()
         body = RegressionOut.model_validate(regression_view(session, row)).model_dump(mode="json")
         return body, f"/regressions/{row.id}"
 

@@ -59,8 +59,10 @@ def post_study(
 ) -> Any:
     def make() -> tuple[dict[str, Any], str]:
         limits.check_study(spec, settings)
+        budget = limits.WorkBudget(session, owner, settings)
         limits.check_running_studies(session, owner, settings)
         study = create_study(session, spec, owner=owner)
+        budget.check()
         body = study_out(session, study).model_dump(mode="json")
         return body, study_path(study.id)
 
@@ -243,6 +245,7 @@ def resume_study(
         if study.status == StudyStatus.COMPLETED:
             raise HTTPException(status_code=409, detail=f"study {study.id!r} is completed")
         resumable = study.status in (StudyStatus.CANCELLED, StudyStatus.FAILED)
+        budget = limits.WorkBudget(session, owner, settings) if resumable else None
         if resumable:
             limits.check_running_studies(session, owner, settings)
         if resumable or study.cancel_requested:
@@ -251,6 +254,8 @@ def resume_study(
             study.error = None
             study.finished_at = None
         session.flush()
+        if budget is not None:
+            budget.check()
         body = study_out(session, study).model_dump(mode="json")
         return body, None
 

@@ -31,7 +31,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from shared.designs import get_design
 from shared.evaluation import EvaluationRequest, HullSpec
 from shared.hull import HullParameters
-from shared.operating import OperatingPoint
+from shared.operating import MAX_POINTS, OperatingPoint
 from shared.study_spec import StudySpec
 
 Kind = Literal["evaluation", "study", "geometry"]
@@ -88,6 +88,14 @@ class Case(BaseModel):
         if self.kind == "evaluation":
             if (self.hull is None) == (self.parameters is None):
                 raise ValueError("an evaluation case needs exactly one of hull or parameters")
+            points = len(self.speeds) * len(self.angles)
+            if points > MAX_POINTS:
+                # as POST /evaluations: one case is one evaluation order
+                raise ValueError(
+                    f"an evaluation case holds at most {MAX_POINTS} operating points "
+                    f"(speeds x angles), this one {len(self.speeds)} x {len(self.angles)} "
+                    f"= {points}"
+                )
             _buildable(self.requests)
         if self.kind == "study":
             if self.study is None:

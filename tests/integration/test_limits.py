@@ -5,6 +5,7 @@ with Retry-After. SQLite unless the test is about PostgreSQL's row lock."""
 from __future__ import annotations
 
 import threading
+import time
 from collections.abc import Iterator
 from typing import Any
 
@@ -225,3 +226,158 @@ def test_rate_limit_per_key(sqlite_sessions: sessionmaker[Session]) -> None:
         # Failed keys do not spend anyone's tokens.
         assert c.get("/studies", headers={"Authorization": "Bearer x"}).status_code == 401
         assert c.get("/studies", headers=blue).status_code == 200
+
+
+# -- points per request, and the team's budget of queued work (issue 18, item 1) -----------
+
+A1_PARAMETERS = {"nose_length": 0.503, "mid_length": 1.356, "tail_length": 1.207,
+                 "max_radius": 0.14, "nose_exponent": 1.94, "tail_exponent": 2.55}
+
+
+def test_points_per_regression_case_and_per_comparison(
+    client: TestClient, sqlite_sessions: sessionmaker[Session]
+) -> None:
+    # 5 speeds x 5 angles = 25 points, one more than POST /evaluations takes.
+    speeds, angles = [1.0, 1.5, 2.0, 2.5, 3.0], [0.0, 0.5, 1.0, 1.5, 2.0]
+    case = {"name": "big", "kind": "evaluation", "hull": "A1", "speeds": speeds,
+            "angles": angles, "fidelity": "empirical", "quantities": ["drag"]}
+    r = client.post("/regressions", json={"suite": {"name": "s", "case": [case]},
+                                          "allow_new": True})
+    assert r.status_code == 422, r.text
+    assert "at most 24 operating points" in r.text and "5 x 5 = 25" in r.text
+    # The issue's 821-byte request: 100 speeds x 12 angles in one case.
+    many = {**case, "speeds": [0.1 + 0.1 * i for i in range(100)],
+            "angles": [float(a) for a in range(12)]}
+    r = client.post("/regressions", json={"suite": {"name": "s", "case": [many]}})
+    assert r.status_code == 422 and "= 1200" in r.text, r.text
+    r = client.post("/comparisons", json={"designs": ["A1"], "speeds": speeds, "angles": angles})
+    assert r.status_code == 422, r.text
+    assert "at most at 24 operating points" in r.text and "5 x 5 = 25" in r.text
+    assert rows(sqlite_sessions, EvaluationOrder) == rows(sqlite_sessions, Comparison) == 0
+    # Within 24 points per design (and HULLOPT_MAX_SWEEP_ANGLES, 2 here) it is taken.
+    ok = client.post("/comparisons", json={"designs": ["A1"], "speeds": speeds[:4],
+                                           "angles": [0.0, 1.0]})
+    assert ok.status_code == 201, ok.text
+
+
+def budget_client(sqlite_sessions: sessionmaker[Session], team: str = "red") -> TestClient:
+    # 100 core-seconds: 34 rans-axi-coarse evaluations (2.9 s each), no rans-axi-fine one.
+    settings = Settings(max_queued_work=100.0, rate_limit=0)
+    headers = bearer(make_key(sqlite_sessions, team))
+    return TestClient(create_app(sessions=sqlite_sessions, settings=settings),
+                      raise_server_exceptions=False, headers=headers)
+
+
+def order(speeds: list[float], hull: dict[str, Any], fidelity: str = "rans-axi-coarse"
+          ) -> dict[str, Any]:
+    return {"hull": hull, "fidelity": fidelity,
+            "operating_points": [{"speed": s} for s in speeds]}
+
+
+def test_queued_work_is_counted_per_team_by_cost(sqlite_sessions: sessionmaker[Session]) -> None:
+    speeds = [0.5 + 0.25 * i for i in range(24)]
+    with budget_client(sqlite_sessions) as red, budget_client(sqlite_sessions, "blue") as blue:
+        # 24 x 2.9 = 69.6 core-seconds: within 100.
+        first = red.post("/evaluations", json=order(speeds, {"parameters": A1_PARAMETERS}))
+        assert first.status_code == 201, first.text
+        orders = rows(sqlite_sessions, EvaluationOrder)
+        # Another 24 points of another hull would make 139.2: every kind of request refused.
+        refused(red.post("/evaluations", json=order(speeds, {"design": "D4"})),
+                "max_queued_work", 100, "HULLOPT_MAX_QUEUED_WORK")
+        r = red.post("/comparisons", json={"designs": ["D4", "D7"], "speeds": speeds[:12],
+                                           "fidelity": "rans-axi-coarse"})
+        refused(r, "max_queued_work", 100, "HULLOPT_MAX_QUEUED_WORK")
+        case = {"name": "c", "kind": "evaluation", "hull": "D4", "speeds": speeds,
+                "fidelity": "rans-axi-coarse", "quantities": ["drag"]}
+        r = red.post("/regressions", json={"suite": {"name": "s", "case": [case]},
+                                           "allow_new": True})
+        refused(r, "max_queued_work", 100, "HULLOPT_MAX_QUEUED_WORK")
+        # A study queues a generation (8 x 2.9) and its final stage at rans-axi-fine (2040).
+        r = red.post("/studies", json={**STUDY, "fidelity": "rans-axi-coarse"})
+        refused(r, "max_queued_work", 100, "HULLOPT_MAX_QUEUED_WORK")
+        assert "has 70 core-seconds" in r.json()["detail"][0]["msg"]
+        assert rows(sqlite_sessions, EvaluationOrder) == orders
+        assert rows(sqlite_sessions, Study) == rows(sqlite_sessions, Comparison) == 0
+        # Cheap work still fits; the empirical preset costs milliseconds.
+        assert red.post("/evaluations", json=order(speeds, {"design": "D4"}, "empirical")
+                        ).status_code == 201
+        assert red.post("/studies", json=STUDY).status_code == 201
+        # Blue's budget is its own: the same order (the same pending evaluations) fits.
+        again = blue.post("/evaluations", json=order(speeds, {"parameters": A1_PARAMETERS}))
+        assert again.status_code == 201, again.text
+        # Work that is done no longer counts.
+        with session_scope(sqlite_sessions) as s:
+            for row in s.scalars(select(EvaluationOrder).where(EvaluationOrder.owner == "red")):
+                row.status = "completed"
+        assert red.post("/evaluations", json=order(speeds, {"design": "D4"})).status_code == 201
+
+
+# -- the running-studies limit under racing requests, and idempotent retries (items 4, 6) ----
+
+
+def slow_create_study(monkeypatch: pytest.MonkeyPatch, delay: float) -> None:
+    """Make the window between counting and committing wide, as a loaded server's is."""
+    import api.routers.studies as studies_router
+
+    create = studies_router.create_study
+
+    def slow(*args: Any, **kwargs: Any) -> Any:
+        made = create(*args, **kwargs)
+        time.sleep(delay)
+        return made
+
+    monkeypatch.setattr(studies_router, "create_study", slow)
+
+
+def test_racing_posts_respect_the_limit_on_sqlite(
+    sqlite_sessions: sessionmaker[Session], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    slow_create_study(monkeypatch, 0.2)
+    app = create_app(sessions=sqlite_sessions, settings=Settings(max_running_studies=3,
+                                                                 rate_limit=0))
+    headers = bearer(make_key(sqlite_sessions))
+    with TestClient(app, raise_server_exceptions=False, headers=headers) as c:
+        assert c.post("/studies", json=STUDY).status_code == 201  # one of three slots used
+        codes: list[int] = []
+        barrier = threading.Barrier(6)
+
+        def post(seed: int) -> None:
+            barrier.wait()
+            codes.append(c.post("/studies", json={**STUDY, "seed": seed}).status_code)
+
+        threads = [threading.Thread(target=post, args=(i,)) for i in range(6)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+    assert sorted(codes) == [201, 201, 422, 422, 422, 422], codes
+    assert rows(sqlite_sessions, Study) == 3
+
+
+def test_a_retry_gets_its_original_whatever_the_limit_says(
+    sessions: sessionmaker[Session], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The original takes the last place and is still committing when its retry arrives: the
+    retry finds no stored answer yet, waits for the team's lock, and must then be given the
+    original's 201, not a 422 for the place its own study holds."""
+    slow_create_study(monkeypatch, 0.5)
+    app = create_app(sessions=sessions, settings=Settings(max_running_studies=1, rate_limit=0))
+    headers = {**bearer(make_key(sessions)), "Idempotency-Key": "retry-1"}
+    answers: dict[str, Any] = {}
+    with TestClient(app, raise_server_exceptions=False, headers=headers) as c:
+
+        def send(name: str) -> None:
+            answers[name] = c.post("/studies", json=STUDY)
+
+        original = threading.Thread(target=send, args=("original",))
+        original.start()
+        time.sleep(0.2)  # the original is inside, holding the lock
+        send("retry")
+        original.join()
+    first, retry = answers["original"], answers["retry"]
+    assert first.status_code == 201, first.text
+    assert retry.status_code == 201, retry.text
+    assert retry.json()["id"] == first.json()["id"]
+    assert retry.headers.get("idempotent-replayed") == "true"
+    with session_scope(sessions) as s:
+        assert s.scalar(select(func.count()).select_from(Study)) == 1
