@@ -10,6 +10,8 @@ the profile as B-splines (nose and tail separately, the parallel middle body as 
 closed along the axis and revolved by OpenCASCADE through gmsh. gmsh keeps global state and is
 not thread-safe, so STEP is written by a short child process (`python -m services.cad_step`):
 an API thread never touches gmsh, and a geometry kernel failure cannot take the server down.
+At most MAX_STEP_BUILDS children run at once (each takes a core while it runs); a request
+past them is refused at once (`CadBusy`) rather than queued on the API's threads.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ import struct
 import subprocess
 import sys
 import tempfile
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -32,11 +35,18 @@ MM = 1000.0
 AXIAL_POINTS = 241
 AZIMUTH_SEGMENTS = 96
 #: Seconds the STEP child may take (it takes about one on this machine).
-STEP_TIMEOUT = 120.0
+STEP_TIMEOUT = 30.0
+#: STEP children running at once, per API process (the host has two cores).
+MAX_STEP_BUILDS = 2
+_step_slots = threading.BoundedSemaphore(MAX_STEP_BUILDS)
 
 
 class CadError(RuntimeError):
-    """The geometry kernel could not make the file."""
+    """The geometry kernel could not make the file (it never will: the hull is the cause)."""
+
+
+class CadBusy(RuntimeError):
+    """Every STEP slot is taken; the same request may succeed later."""
 
 
 def outline(hull: Hull, n: int = AXIAL_POINTS) -> tuple[FloatArray, FloatArray]:
@@ -77,6 +87,8 @@ def stl_bytes(hull: Hull, name: str, azimuth: int = AZIMUTH_SEGMENTS) -> bytes:
             centre = np.broadcast_to(np.array([x[end], 0.0, 0.0]), ring.shape)
             first, second = (ring, ring[nxt]) if sign > 0 else (ring[nxt], ring)
             tris.append(np.stack([centre, first, second], axis=1))
+    if not tris:
+        raise CadError("the hull has no surface at the sampled stations (every radius is 0)")
     triangles = np.concatenate(tris).astype(np.float64)
     normals = np.cross(triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0])
     lengths = np.linalg.norm(normals, axis=1, keepdims=True)
@@ -97,6 +109,15 @@ def _ring(x: float, r: float, cos: FloatArray, sin: FloatArray) -> FloatArray:
 
 def step_bytes(spec: HullSpec, name: str) -> bytes:
     """A STEP (AP214) solid of the hull, millimetres, via gmsh/OpenCASCADE in a child."""
+    if not _step_slots.acquire(blocking=False):
+        raise CadBusy(f"{MAX_STEP_BUILDS} STEP exports are being made; try again shortly")
+    try:
+        return _step_child(spec, name)
+    finally:
+        _step_slots.release()
+
+
+def _step_child(spec: HullSpec, name: str) -> bytes:
     with tempfile.TemporaryDirectory(prefix="hullopt-step-") as tmp:
         output = Path(tmp) / "hull.step"
         job = {"hull": spec.model_dump(mode="json"), "name": name, "output": str(output)}

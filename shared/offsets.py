@@ -22,6 +22,16 @@ from shared.hull import FloatArray, Hull, HullParameters, ParametricHull
 
 #: Rows an offset table must have to describe nose, body and tail.
 MIN_OFFSET_ROWS = 4
+#: Length a hull may have, m: from a model in a tow tank to far beyond any AUV.
+MIN_LENGTH = 0.1
+MAX_LENGTH = 100.0
+#: Fineness ratio L / (2 r_max) a hull may have: the paper's hulls are 5 to 15; beyond these
+#: the mesher cannot resolve the body (a disc, a needle).
+MIN_FINENESS = 2.0
+MAX_FINENESS = 50.0
+#: Stations must be this far apart, m: the cache key rounds x to 1e-9 m, and the mesher and
+#: the CAD writers need distinct stations to draw between.
+MIN_STATION_GAP = 1e-6
 
 
 class OffsetTableError(ValueError):
@@ -121,6 +131,24 @@ def _check_table(x: FloatArray, r: FloatArray) -> None:
         raise OffsetTableError(f"offsets row {int(bad[0]) + 1}: x must increase strictly")
     if float(np.max(r)) <= 0.0:
         raise OffsetTableError("offsets: some r must be > 0 m")
+    length = float(x[-1]) - float(x[0])  # Python floats: inf, not an overflow warning
+    if not MIN_LENGTH <= length <= MAX_LENGTH:
+        raise OffsetTableError(
+            f"offsets: the hull's length (last x - first x) must be {MIN_LENGTH:g} to "
+            f"{MAX_LENGTH:g} m, got {length:.6g} m"
+        )
+    close = np.nonzero(steps < 0.999 * MIN_STATION_GAP)[0]  # a little slack for rounding
+    if close.size:
+        raise OffsetTableError(
+            f"offsets row {int(close[0]) + 1}: x must be at least {MIN_STATION_GAP:g} m past "
+            f"the row before (distinct stations), got {float(steps[close[0]]):.3g} m"
+        )
+    fineness = length / (2.0 * float(np.max(r)))
+    if not MIN_FINENESS <= fineness <= MAX_FINENESS:
+        raise OffsetTableError(
+            f"offsets: the fineness ratio length / (2 max r) must be {MIN_FINENESS:g} to "
+            f"{MAX_FINENESS:g}, got {fineness:.3g}"
+        )
 
 
 @dataclass(frozen=True)

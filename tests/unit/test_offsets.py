@@ -70,11 +70,28 @@ def test_table_is_shifted_to_start_at_zero():
         ([0, 1, 2, 3], [0, math.nan, 0.1, 0], "finite"),
         ([0, 1, 2], [0, 0.1, 0], "at least 4 rows"),
         ([0, 1, 2, 3], [0, 0, 0, 0], "some r must be > 0"),
+        # Degenerate tables the outside review sent (issue 18): finite, increasing, and no hull.
+        ([0, 1, 2, 1e308], [0, 0.1, 0.1, 0], "length .* must be 0.1 to 100 m, got 1e"),
+        ([0, 1e-300, 2e-300, 3e-300], [0, 1e-300, 1e-300, 0], "length .* must be 0.1 to 100 m"),
+        ([-1e308, 0, 1, 1e308], [0, 0.1, 0.1, 0], "must be 0.1 to 100 m, got inf"),
+        ([0, 0.02, 0.04, 0.05], [0, 0.01, 0.01, 0], "must be 0.1 to 100 m, got 0.05"),
+        ([0, 1, 1 + 1e-9, 3], [0, 0.1, 0.1, 0], r"row 2: x must be at least 1e-06 m past"),
+        ([0, 1, 2, 3], [0, 1.0, 1.0, 0], "fineness ratio .* must be 2 to 50, got 1.5"),
+        ([0, 1, 2, 3], [0, 0.01, 0.01, 0], "fineness ratio .* must be 2 to 50, got 150"),
     ],
 )
 def test_bad_tables_are_refused_with_the_row(x, r, message):
     with pytest.raises(OffsetTableError, match=message):
         OffsetHull(x, r)
+
+
+def test_the_bounds_themselves_are_accepted():
+    # A1-like proportions at both ends of the length range and of the fineness range.
+    for length in (0.1, 100.0):
+        OffsetHull([0, 0.3 * length, 0.6 * length, length], [0, 0.04 * length, 0.04 * length, 0])
+    OffsetHull([0, 1, 2, 3], [0, 0.75, 0.75, 0])  # fineness 2
+    OffsetHull([0, 2, 4, 6.25], [0, 0.0625, 0.0625, 0])  # fineness 50
+    OffsetHull([0, 1, 1 + 1e-6, 3], [0, 0.1, 0.1, 0])  # stations 1 µm apart
 
 
 def test_csv_parsing():

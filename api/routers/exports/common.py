@@ -9,7 +9,7 @@ from typing import Annotated, Any, Literal
 from fastapi import HTTPException, Path, Request, Response
 from matplotlib.figure import Figure
 
-from api.render_cache import RenderCache, cached_response
+from api.render_cache import RenderCache, Unrenderable, cached_response
 from api.routers.studies import NOT_FOUND
 from services import cad, plots, tables
 from shared.db.models import Study
@@ -79,21 +79,31 @@ def figure_response(
 def hull_response(
     request: Request, spec: HullSpec, name: str, fmt: str, filename: str
 ) -> Response:
-    hull: Hull = spec.build()
+    """The hull as a file. `name` goes into the file (the STL header, the STEP product), so it
+    is part of the render cache's key: the same geometry asked for by two teams under two names
+    is two entries, and neither team's file carries the other's name."""
+    try:
+        hull: Hull = spec.build()
+    except ValueError as exc:  # a table stored before the checks on the way in were tightened
+        raise HTTPException(status_code=422, detail=f"hull: {exc}") from None
     geometry = str(spec.canonical())
     if fmt == "csv":
         rows = spec.offsets if spec.offsets is not None else cad.offset_rows(hull)
         return table_response(tables.offsets_table(list(rows), name), "csv", filename)
 
     def make() -> bytes:
-        if fmt == "stl":
-            return cad.stl_bytes(hull, name)
         try:
+            if fmt == "stl":
+                return cad.stl_bytes(hull, name)
             return cad.step_bytes(spec, name)
+        except cad.CadBusy as exc:  # not kept: the same request may succeed in a moment
+            raise HTTPException(
+                status_code=503, detail=f"hull: {exc}", headers={"Retry-After": "5"}
+            ) from None
         except cad.CadError as exc:
-            raise HTTPException(status_code=422, detail=f"hull: {exc}") from None
+            raise Unrenderable(f"hull: {exc}") from None
 
     return cached_response(
-        request, render_cache(request), f"hull:{fmt}:{geometry}", make, MEDIA[fmt],
+        request, render_cache(request), f"hull:{fmt}:{name}:{geometry}", make, MEDIA[fmt],
         f"{filename}.{fmt}",
     )

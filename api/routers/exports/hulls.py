@@ -104,6 +104,9 @@ def design_hull(request: Request, name: DesignName, fmt: HullFormat) -> Response
     summary="An evaluation order's hull: offset table (CSV, m), STL or STEP (mm)",
 )
 def order_hull(request: Request, order: OwnedOrder, fmt: HullFormat) -> Response:
-    spec = HullSpec.model_validate(order.hull)
+    try:
+        spec = HullSpec.model_validate(order.hull)
+    except ValueError as exc:  # stored before the checks on the way in were tightened
+        raise HTTPException(status_code=422, detail=f"hull: {exc}") from None
     return hull_response(request, spec, order.design or f"order {order.id}", fmt,
                          f"evaluation-{order.id}")
