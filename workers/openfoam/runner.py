@@ -5,19 +5,28 @@ ended together. While it runs, the runner reads force.dat as it grows and judges
 when the drag has settled it sends the solver the signal that makes it write its fields and
 stop after the next iteration (OpenFOAM's stopAtWriteNowSignal). Divergence, a timeout or a
 crash ends the whole session. Arguments are lists: no shell ever sees a command line.
+
+A solver dies with its worker. Ending the session needs the worker alive; a worker killed
+outright (SIGKILL, the OOM killer) runs no `finally`, so on Linux every child is started with
+PR_SET_PDEATHSIG = SIGKILL (`launch`): the kernel kills it when the worker's thread that started
+it is gone. Under mpirun the ranks are mpirun's children, so each rank is started through
+util-linux's `setpriv --pdeathsig KILL` and dies with mpirun in turn.
 """
 
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import os
+import shutil
 import signal
 import subprocess
+import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal
+from typing import IO, Literal
 
 from workers.openfoam.convergence import ConvergenceCriteria, Judgement, judge
 from workers.openfoam.environment import require, solver_cpus, solver_environment
@@ -34,6 +43,37 @@ STOP_SIGNAL = signal.SIGUSR1
 STOP_GRACE = 60.0
 
 Status = Literal["settled", "max-iterations", "diverged", "crashed", "timeout"]
+
+#: prctl(2)'s option: the signal this process gets when its parent thread ends (Linux).
+_PR_SET_PDEATHSIG = 1
+_LIBC = ctypes.CDLL(None, use_errno=True) if sys.platform.startswith("linux") else None
+
+
+def _child_setup(parent: int, cpus: set[int] | None) -> Callable[[], None]:
+    """What a child runs after fork (and setsid), before exec: its CPUs, and death with the
+    worker. Loaded before the fork, so the child only calls into libc."""
+
+    def setup() -> None:
+        if cpus:
+            os.sched_setaffinity(0, cpus)
+        if _LIBC is not None:
+            _LIBC.prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+            if os.getppid() != parent:  # the worker died before prctl took effect
+                os._exit(1)
+
+    return setup
+
+
+def launch(
+    args: Sequence[str], case_dir: Path, log: IO[bytes], cpus: set[int] | None = None
+) -> subprocess.Popen[bytes]:
+    """Start an OpenFOAM process (or mpirun) in its own session, logging to `log`, set to die
+    with this process (the module's docstring says how)."""
+    return subprocess.Popen(
+        list(args), cwd=case_dir, stdout=log, stderr=subprocess.STDOUT,
+        env=solver_environment(), start_new_session=True,
+        preexec_fn=_child_setup(os.getpid(), cpus),
+    )
 
 
 @dataclass
@@ -118,7 +158,10 @@ def solver_command(solver: str, case_dir: Path, n_procs: int) -> list[str]:
         "-opt-switch", f"stopAtWriteNowSignal={int(STOP_SIGNAL)}",
     ]
     if n_procs > 1:
-        return [require("mpirun"), "-np", str(int(n_procs)), *args, "-parallel"]
+        # Each rank dies with mpirun (a rank's parent), as mpirun dies with the worker.
+        setpriv = shutil.which("setpriv")
+        with_parent = [setpriv, "--pdeathsig", "KILL"] if setpriv else []
+        return [require("mpirun"), "-np", str(int(n_procs)), *with_parent, *args, "-parallel"]
     return args
 
 
@@ -132,10 +175,7 @@ def run_utility(
     """Run a short OpenFOAM utility (checkMesh, decomposePar...) in its own session."""
     log_path = case_dir / log_name
     with log_path.open("wb") as log:
-        proc = subprocess.Popen(
-            list(args), cwd=case_dir, stdout=log, stderr=subprocess.STDOUT,
-            env=solver_environment(), start_new_session=True,
-        )
+        proc = launch(args, case_dir, log)
         try:
             rc = proc.wait(timeout=timeout)
         except subprocess.TimeoutExpired:
@@ -173,11 +213,6 @@ def run_solver(
     log_path = case_dir / f"log.{solver}"
     cmd = solver_command(solver, case_dir, n_procs)
     cpus = solver_cpus()
-
-    def pin() -> None:  # runs in the child before exec
-        if cpus:
-            os.sched_setaffinity(0, cpus)
-
     started = time.monotonic()
     text_buffer = ""
     offset = 0
@@ -186,10 +221,7 @@ def run_solver(
     reason: str | None = None
     stop_requested_at: float | None = None
     with log_path.open("wb") as log:
-        proc = subprocess.Popen(
-            cmd, cwd=case_dir, stdout=log, stderr=subprocess.STDOUT, env=solver_environment(),
-            start_new_session=True, preexec_fn=pin if cpus else None,
-        )
+        proc = launch(cmd, case_dir, log, cpus)
         try:
             while True:
                 rc = proc.poll()
