@@ -7,6 +7,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 from typing import Any
 
+import numpy as np
 import pytest
 from fastapi.testclient import TestClient
 from sqlalchemy.orm import Session, sessionmaker
@@ -106,7 +107,7 @@ def test_a_hull_without_surface_is_422(monkeypatch: pytest.MonkeyPatch, red: Tes
     # A hull every sampled station of which has r = 0 (the outline misses its only bump).
     order_id = order_of(red, {"parameters": A1})
     monkeypatch.setattr(cad, "outline", lambda hull, n=cad.AXIAL_POINTS: (
-        cad.np.linspace(0.0, 1.0, 5), cad.np.zeros(5)))
+        np.linspace(0.0, 1.0, 5), np.zeros(5)))
     r = red.get(f"/evaluations/{order_id}/hull.stl")
     assert r.status_code == 422 and "no surface" in r.text, r.text
 
@@ -130,7 +131,12 @@ def test_a_failing_step_export_is_tried_once(
 
 def test_step_exports_are_capped(monkeypatch: pytest.MonkeyPatch, red: TestClient) -> None:
     calls: list[str] = []
-    monkeypatch.setattr(cad, "_step_child", lambda spec, name: calls.append(name) or b"STEP")
+
+    def made(spec: Any, name: str) -> bytes:
+        calls.append(name)
+        return b"STEP"
+
+    monkeypatch.setattr(cad, "_step_child", made)
     order_id = order_of(red, {"parameters": {**A1, "max_radius": 0.13}})
     held = 0
     try:

@@ -318,8 +318,7 @@ def test_queued_work_is_counted_per_team_by_cost(sqlite_sessions: sessionmaker[S
 def slow_create_study(monkeypatch: pytest.MonkeyPatch, delay: float) -> None:
     """Make the window between counting and committing wide, as a loaded server's is."""
     import api.routers.studies as studies_router
-
-    create = studies_router.create_study
+    from services.studies import create_study as create
 
     def slow(*args: Any, **kwargs: Any) -> Any:
         made = create(*args, **kwargs)
