@@ -16,8 +16,9 @@ from fastapi import FastAPI
 from fastapi.openapi.utils import get_openapi
 from sqlalchemy.orm import Session, sessionmaker
 
-from api import dashboard, errors
+from api import dashboard, docs_page, errors
 from api.gate import Gate
+from api.headers import SecurityHeaders
 from api.ratelimit import Buckets, MemoryBuckets, RedisBuckets
 from api.routers import (
     campaigns,
@@ -49,7 +50,7 @@ Every route but health, readiness and these docs needs a team's API key
 def make_buckets(settings: Settings) -> Buckets | None:
     if settings.auth == "open" or settings.rate_limit == 0:
         return None
-    if settings.rate_limit_backend == "redis":
+    if settings.shared_rate_limit:
         return RedisBuckets(
             settings.broker_url, settings.rate_limit, settings.rate_burst, settings.queue_prefix
         )
@@ -126,9 +127,15 @@ def create_app(
         description=DESCRIPTION,
         lifespan=lifespan,
         default_response_class=errors.CleanJSONResponse,
+        # /docs is served from the installed package (api/docs_page), ReDoc not at all: both
+        # of FastAPI's own pages load their scripts from a CDN.
+        docs_url=None,
+        redoc_url=None,
+        swagger_ui_oauth2_redirect_url=None,
     )
     app.state.sessions = factory
     app.state.settings = settings
+    app.state.stream_slots = events.StreamSlots(events.MAX_STREAMS_PER_KEY)
     errors.install(app)
     app.include_router(studies.router)
     app.include_router(events.router)
@@ -140,6 +147,8 @@ def create_app(
     app.include_router(catalog.router)
     app.include_router(health.router)
     dashboard.install(app)
+    docs_page.install(app)
     app.add_middleware(Gate, sessions=factory, settings=settings, buckets=buckets)
+    app.add_middleware(SecurityHeaders)  # outermost: the gate's refusals get them too
     app.openapi = _document_the_gate(app)  # type: ignore[method-assign]
     return app

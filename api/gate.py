@@ -34,12 +34,10 @@ log = logging.getLogger("hullopt.api")
 
 #: Paths anyone may read: they carry no team's data. The dashboard's page (/, /ui, /ui/) is
 #: static and asks for the key, which its scripts then send on every API call.
-PUBLIC_PATHS = frozenset(
-    {"/healthz", "/readyz", "/docs", "/docs/oauth2-redirect", "/redoc", "/openapi.json",
-     "/", "/ui", "/ui/"}
-)
-#: Path prefixes anyone may read (the dashboard's static scripts and styles: no data).
-PUBLIC_PREFIXES: tuple[str, ...] = ("/ui/static/",)
+PUBLIC_PATHS = frozenset({"/healthz", "/readyz", "/docs", "/openapi.json", "/", "/ui", "/ui/"})
+#: Path prefixes anyone may read (the dashboard's and the API docs' static scripts and
+#: styles: no data).
+PUBLIC_PREFIXES: tuple[str, ...] = ("/ui/static/", "/docs/static/")
 
 REALM = 'Bearer realm="hullopt"'
 

@@ -52,8 +52,9 @@ class Settings(BaseSettings):
     rate_limit: float = Field(default=10.0, ge=0, le=100_000)
     rate_burst: int = Field(default=100, ge=1, le=1_000_000)
     #: Where the buckets live: `memory` (per API process) or `redis` (at broker_url, shared by
-    #: every API process of the deployment).
-    rate_limit_backend: Literal["memory", "redis"] = "memory"
+    #: every API process of the deployment); `auto`: `redis` when a broker is configured (the
+    #: celery executor, or HULLOPT_BROKER_URL set), `memory` otherwise.
+    rate_limit_backend: Literal["auto", "memory", "redis"] = "auto"
 
     # -- limits that protect the workers: each may only lower the schema's own bound ---------
     #: GA population and generations of one study (and of each study of a campaign).
@@ -76,6 +77,14 @@ class Settings(BaseSettings):
     #: measured cost (services/queued_work.py). The default is a day of one core: 290
     #: rans-3d evaluations, 3,400 at rans-axi, 29,000 at rans-axi-coarse.
     max_queued_work: float = Field(default=86_400.0, gt=0, le=1e9)
+
+
+    @property
+    def shared_rate_limit(self) -> bool:
+        """Whether the rate limit's buckets live in Redis (`rate_limit_backend`)."""
+        if self.rate_limit_backend == "auto":
+            return self.executor == "celery" or "broker_url" in self.model_fields_set
+        return self.rate_limit_backend == "redis"
 
 
 @lru_cache(maxsize=1)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from typing import Any
@@ -11,6 +12,19 @@ from services.regress.runner import Measured, Row, case_passed
 
 def _fmt(value: float | None) -> str:
     return "—" if value is None else f"{value:.6g}"
+
+
+_CONTROL = re.compile(r"[\x00-\x1f\x7f-\x9f\u2028\u2029]+")
+#: What opens markup inside a line (emphasis, code, links, tags, table cells, headings, GFM
+#: strikethrough); line-start markup (lists, quotes) cannot occur after the prefix we write.
+_MARKDOWN = re.compile(r"([\\`*_\[\]<>|#~])")
+
+
+def md_text(text: str) -> str:
+    """`text` as literal Markdown text on one line: control characters (newlines among them)
+    become a space and every character Markdown or HTML could read as markup is escaped, so a
+    name from a suite file can neither start a heading or a table row nor open a link or tag."""
+    return _MARKDOWN.sub(r"\\\1", _CONTROL.sub(" ", text))
 
 
 def junit_xml(
@@ -53,11 +67,11 @@ def markdown(
     suite_name: str, measured: Sequence[Measured], rows: Sequence[Row], allow_new: bool
 ) -> str:
     passed = sum(case_passed(m, rows, allow_new) for m in measured)
-    lines = [f"# Regression suite `{suite_name}`: {passed}/{len(measured)} cases pass", ""]
+    lines = [f"# Regression suite {md_text(suite_name)}: {passed}/{len(measured)} cases pass", ""]
     for m in measured:
         mark = "pass" if case_passed(m, rows, allow_new) else "**FAIL**"
         lines += [
-            f"## {m.case.name} ({m.case.kind}) — {mark}",
+            f"## {md_text(m.case.name)} ({m.case.kind}) — {mark}",
             "",
             f"{m.reused} evaluations reused from the cache, {m.recomputed} recomputed, "
             f"{m.wall_time:.1f} s.",
@@ -68,11 +82,12 @@ def markdown(
         for r in (r for r in rows if r.case == m.case.name):
             change = r.change_percent
             lines.append(
-                f"| {r.key} | {_fmt(r.baseline)} | {_fmt(r.value)} | "
-                f"{'—' if change is None else f'{change:+.3f} %'} | {r.tolerance} | {r.status} |"
+                f"| {md_text(r.key)} | {_fmt(r.baseline)} | {_fmt(r.value)} | "
+                f"{'—' if change is None else f'{change:+.3f} %'} | {md_text(r.tolerance)} | "
+                f"{r.status} |"
             )
         for err in m.errors:
-            lines.append(f"\nerror: {err}")
+            lines.append(f"\nerror: {md_text(err)}")
         lines.append("")
     return "\n".join(lines)
 

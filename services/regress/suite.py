@@ -26,7 +26,14 @@ import tomllib
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
 from shared.designs import get_design
 from shared.evaluation import EvaluationRequest, HullSpec
@@ -151,10 +158,17 @@ def _buildable(build: Any) -> None:
 class Suite(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
-    name: str
+    name: str = Field(min_length=1, max_length=100, description="printable, one line")
     baseline: str = "baseline.json"
     tolerances: dict[str, Tolerance] = Field(default_factory=dict)
     case: list[Case] = Field(min_length=1)
+
+    @field_validator("name")
+    @classmethod
+    def _printable(cls, value: str) -> str:
+        if not value.isprintable():
+            raise ValueError("the suite's name must be printable text on one line")
+        return value
 
     @model_validator(mode="after")
     def _unique(self) -> Suite:

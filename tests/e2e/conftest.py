@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 import sys
+import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -111,6 +112,18 @@ def browser(tmp_path: Path) -> Iterator[Browser]:
             yield b
         finally:
             context.close()
+
+
+def wait_js(page: Any, expression: str, timeout: float) -> None:
+    """Wait until `expression` is truthy in the page (timeout in ms, as Playwright's), polled
+    from here with `page.evaluate`. Playwright's own `wait_for_function` compiles a polled
+    predicate with eval inside the page, which the page's Content-Security-Policy
+    (`script-src 'self'`, api/headers.py) refuses, as it should for any page script."""
+    deadline = time.monotonic() + timeout / 1000.0
+    while not page.evaluate(expression):
+        if time.monotonic() > deadline:
+            raise AssertionError(f"not true within {timeout / 1000:g} s: {expression}")
+        page.wait_for_timeout(100)
 
 
 def screenshot(page: Any, name: str) -> Path:

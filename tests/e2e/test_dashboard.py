@@ -9,7 +9,7 @@ from typing import Any
 
 import pytest
 
-from tests.e2e.conftest import Browser, Server, screenshot
+from tests.e2e.conftest import Browser, Server, screenshot, wait_js
 from tests.support.processes import wait_for
 
 pytestmark = pytest.mark.e2e
@@ -43,7 +43,8 @@ def test_study_page_grows_live(server: Server, browser: Browser) -> None:
     wait_for(lambda: server.get(f"/studies/{study['id']}")["status"] == "cancelled", 60, "cancel")
     page.goto(f"{server.base}/ui/#/studies/{study['id']}")
     page.wait_for_selector("#gen-count[data-done]", timeout=WAIT)
-    page.wait_for_function(
+    wait_js(
+        page,
         "document.querySelector('#plot-convergence').dataset.version !== '-1'", timeout=WAIT
     )
     page.evaluate("window.__noReload = 'still here'")
@@ -51,19 +52,23 @@ def test_study_page_grows_live(server: Server, browser: Browser) -> None:
     assert first_count < STUDY["generations"]
 
     page.click("#resume")
-    page.wait_for_function(
+    wait_js(
+        page,
         f"Number(document.querySelector('#gen-count').dataset.done) > {first_count}",
         timeout=WAIT,
     )
-    page.wait_for_function(
+    wait_js(
+        page,
         f"Number(document.querySelector('#plot-convergence').dataset.version) > {first_figure}",
         timeout=WAIT,
     )
     assert page.text_content("#live") in ("live (stream)", "finished (completed)")
-    page.wait_for_function(
+    wait_js(
+        page,
         "document.querySelector('#study-status').textContent === 'completed'", timeout=WAIT
     )
-    page.wait_for_function(
+    wait_js(
+        page,
         f"document.querySelector('#plot-convergence').dataset.version === "
         f"'{STUDY['generations']}'",
         timeout=WAIT,
@@ -86,7 +91,8 @@ def test_form_shows_api_messages_then_starts_a_study(server: Server, browser: Br
     page.select_option("#in-fidelity", "empirical")
     page.fill("#in-population", "2")
     page.fill("#in-speeds", "2.152, 40")
-    page.wait_for_function(
+    wait_js(
+        page,
         "document.querySelector('#error-population').textContent.includes('4')", timeout=WAIT
     )
     assert "greater than or equal to 4" in page.text_content("#error-population")
@@ -94,12 +100,14 @@ def test_form_shows_api_messages_then_starts_a_study(server: Server, browser: Br
     page.fill("#in-population", "6")
     page.fill("#in-speeds", "2.152")
     page.fill("#in-generations", "3")
-    page.wait_for_function(
+    wait_js(
+        page,
         "document.querySelector('#error-population').textContent === ''", timeout=WAIT
     )
     page.click("#submit")
     page.wait_for_url("**/ui/#/studies/*", timeout=WAIT)
-    page.wait_for_function(
+    wait_js(
+        page,
         "document.querySelector('#study-status').textContent === 'completed'", timeout=WAIT
     )
     page.wait_for_selector("#candidates-table tbody tr", timeout=WAIT)
@@ -131,7 +139,8 @@ def test_campaign_page_highlights_the_robust_design(server: Server, browser: Bro
     assert f"all speeds: {result['robust']}" in page.text_content("#robust-choice")
     hot = page.locator("#excess-table td.hot").count()
     assert hot == len(result["speeds"]) + 1 + (1 if result["subrange_worst_case"] else 0)
-    page.wait_for_function(
+    wait_js(
+        page,
         "document.querySelector('#plot-campaign-excess').naturalWidth > 100", timeout=WAIT
     )
     screenshot(page, "campaign-page")

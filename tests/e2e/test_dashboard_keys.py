@@ -11,7 +11,7 @@ import httpx
 import pytest
 
 from cli import main
-from tests.e2e.conftest import Browser, screenshot
+from tests.e2e.conftest import Browser, screenshot, wait_js
 from tests.support.processes import Processes, free_port, wait_for
 
 pytestmark = pytest.mark.e2e
@@ -64,7 +64,8 @@ def test_the_dashboard_uses_the_teams_key(
 
         page = browser.page
         page.goto(f"{base}/ui/")
-        page.wait_for_function(
+        wait_js(
+            page,
             "document.querySelector('#banner').textContent.includes('needs an API key')",
             timeout=WAIT,
         )
@@ -75,12 +76,14 @@ def test_the_dashboard_uses_the_teams_key(
         screenshot(page, "dashboard-with-key")
 
         use_key(browser, blue)
-        page.wait_for_function(
+        wait_js(
+            page,
             f"!document.querySelector(\"tr[data-study='{study_id}']\")", timeout=WAIT
         )
         assert "red's hull" not in page.text_content("#app")
         page.goto(f"{base}/ui/#/studies/{study_id}")
-        page.wait_for_function(
+        wait_js(
+            page,
             "document.querySelector('#app').textContent.includes('no study')", timeout=WAIT
         )
         # The key never reaches the server's log.

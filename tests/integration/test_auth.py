@@ -54,10 +54,10 @@ pytestmark = pytest.mark.integration
 
 #: Paths anyone may read (health, readiness, the API docs, the dashboard's static page).
 #: Nothing else may answer without a key.
-PUBLIC = {"/healthz", "/readyz", "/docs", "/docs/oauth2-redirect", "/redoc", "/openapi.json",
+PUBLIC = {"/healthz", "/readyz", "/docs", "/docs/static/init.js", "/openapi.json",
           "/", "/ui", "/ui/"}
 #: Mounted static files anyone may read (the dashboard's scripts: no data).
-PUBLIC_MOUNTS = {"/ui/static": "app.js"}
+PUBLIC_MOUNTS = {"/ui/static": "app.js", "/docs/static/ui": "swagger-ui-bundle.js"}
 
 STUDY = {"problem": "P1", "speeds": [2.152], "fidelity": "empirical", "population": 8,
          "generations": 2, "seed": 1}
