@@ -26,12 +26,19 @@ import tomllib
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
 from shared.designs import get_design
 from shared.evaluation import EvaluationRequest, HullSpec
 from shared.hull import HullParameters
-from shared.operating import OperatingPoint
+from shared.operating import MAX_POINTS, OperatingPoint
 from shared.study_spec import StudySpec
 
 Kind = Literal["evaluation", "study", "geometry"]
@@ -88,6 +95,14 @@ class Case(BaseModel):
         if self.kind == "evaluation":
             if (self.hull is None) == (self.parameters is None):
                 raise ValueError("an evaluation case needs exactly one of hull or parameters")
+            points = len(self.speeds) * len(self.angles)
+            if points > MAX_POINTS:
+                # as POST /evaluations: one case is one evaluation order
+                raise ValueError(
+                    f"an evaluation case holds at most {MAX_POINTS} operating points "
+                    f"(speeds x angles), this one {len(self.speeds)} x {len(self.angles)} "
+                    f"= {points}"
+                )
             _buildable(self.requests)
         if self.kind == "study":
             if self.study is None:
@@ -143,10 +158,17 @@ def _buildable(build: Any) -> None:
 class Suite(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
-    name: str
+    name: str = Field(min_length=1, max_length=100, description="printable, one line")
     baseline: str = "baseline.json"
     tolerances: dict[str, Tolerance] = Field(default_factory=dict)
     case: list[Case] = Field(min_length=1)
+
+    @field_validator("name")
+    @classmethod
+    def _printable(cls, value: str) -> str:
+        if not value.isprintable():
+            raise ValueError("the suite's name must be printable text on one line")
+        return value
 
     @model_validator(mode="after")
     def _unique(self) -> Suite:
