@@ -38,6 +38,7 @@ from services.studies import create_study, search_summary
 from shared.db.models import Candidate, Evaluation, Study
 from shared.db.session import session_scope
 from shared.study_spec import StudySpec
+from shared.surrogate.search import STOP_EI
 
 REFERENCES = {"A1": 17.893, "D8": 17.483, "plain GP check (issue 13)": 16.90}
 CHECKPOINTS = (20, 40, 60)
@@ -94,17 +95,23 @@ def summarise(
             for f in ("rans-axi", "rans-axi-coarse")
         }
         summary = search_summary(session, study)
+        status = study.status
         best_row = min((c for c in rows if c.fitness is not None), key=lambda c: c.fitness or 0.0)
-    # A run that stopped early (expected improvement) keeps its best for the later columns.
+    # A run stopped by its expected-improvement rule keeps its best for the later columns; one
+    # that ran out of budget or was cut short (an imported partial run) has no figure past
+    # what it evaluated.
     best_after: dict[str, float | None] = {}
+    evaluated = sum(d is not None for d in drags)
     for k in CHECKPOINTS:
         seen = [d for d in drags[:k] if d is not None]
-        best_after[str(k)] = min(seen) if seen else None
+        cut_short = evaluated < k and summary["stop_reason"] != STOP_EI
+        best_after[str(k)] = min(seen) if seen and not cut_short else None
     return {
         "strategy": strategy,
         "seed": seed,
         "evaluations": len(drags),
         "failed": sum(d is None for d in drags),
+        "status": status,
         "best_after": best_after,
         "best": best_row.fitness,
         "best_parameters": best_row.parameters,
