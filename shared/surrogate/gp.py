@@ -28,6 +28,14 @@ from sklearn.gaussian_process.kernels import (
 
 from shared.genocop.polytope import FloatArray
 
+# A length scale or noise level at its bound is information (a flat coordinate, data without
+# noise), not a fault. Filtered once for the GP module's warnings rather than around each fit:
+# catch_warnings swaps the process's filter list, which races when a campaign's studies fit
+# their models in threads side by side (the warnings leaked into `hullopt campaign run`).
+warnings.filterwarnings(
+    "ignore", category=ConvergenceWarning, module=r"sklearn\.gaussian_process"
+)
+
 #: Length scales in unit coordinates: below 0.1 a 5-D model with tens of points explains one
 #: hull by a spike of its own; above 30 a coordinate is flat, and larger only slows the fit.
 LENGTH_SCALE_BOUNDS = (0.1, 30.0)
@@ -73,10 +81,7 @@ class GaussianProcess:
             n_restarts_optimizer=RESTARTS,
             random_state=seed,
         )
-        with warnings.catch_warnings():
-            # A length scale at its bound is information (a flat coordinate), not a fault.
-            warnings.simplefilter("ignore", ConvergenceWarning)
-            gp.fit(u, y)
+        gp.fit(u, y)
         return cls(gp, u.copy(), y.copy())
 
     def conditioned(self, u: FloatArray, y: FloatArray) -> GaussianProcess:
