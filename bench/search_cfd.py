@@ -57,18 +57,28 @@ def spec_for(strategy: str, seed: int, budget: int) -> StudySpec:
     return StudySpec(**common, strategy="surrogate", budget=budget, batch_size=2, **extra)
 
 
-def one_run(strategy: str, seed: int, budget: int, out: Path, workers: int) -> dict[str, Any]:
+def one_run(
+    strategy: str, seed: int, budget: int, out: Path, workers: int, resume: bool = False
+) -> dict[str, Any]:
     folder = out / f"{strategy}-seed{seed}"
     folder.mkdir(parents=True, exist_ok=True)
     db = folder / "hullopt.db"
-    if db.exists():
+    study_id: str | None = None
+    if db.exists() and resume:
+        # A run cut short goes on from its last committed generation (a study resumes to
+        # the history of an uninterrupted one).
+        _engine, sessions = open_database(f"sqlite:///{db}")
+        with session_scope(sessions) as session:
+            study_id = session.scalars(select(Study.id)).one()
+    elif db.exists():
         db.unlink()  # a fresh database: no evaluation from another run to start warm from
-    _engine, sessions = open_database(f"sqlite:///{db}")
-    spec = spec_for(strategy, seed, budget)
+    if study_id is None:
+        _engine, sessions = open_database(f"sqlite:///{db}")
     t0 = time.perf_counter()
     with make_executor("local", workers=workers) as executor:
-        with session_scope(sessions) as session:
-            study_id = create_study(session, spec).id
+        if study_id is None:
+            with session_scope(sessions) as session:
+                study_id = create_study(session, spec_for(strategy, seed, budget)).id
         Coordinator(sessions, executor).run(study_id)
     return summarise(strategy, seed, sessions, study_id, time.perf_counter() - t0)
 
@@ -133,6 +143,9 @@ def main() -> None:
         "--strategies", nargs="*", default=["surrogate", "surrogate-rans-axi-only", "ga"]
     )
     parser.add_argument("--output", type=Path, default=Path("results/bench-search-cfd"))
+    parser.add_argument("--resume", action="store_true",
+                        help="go on with a run cut short (its database in --output) instead of "
+                        "starting it afresh")
     parser.add_argument(
         "--import", dest="imports", nargs="*", default=[], metavar="STRATEGY:SEED:DATABASE",
         help="take a finished run from a study database (e.g. the main job's results/demo/"
@@ -157,7 +170,7 @@ def main() -> None:
         for seed in range(args.first_seed, args.first_seed + args.seeds):
             if (strategy, seed, True) in done:
                 continue  # measured already (the file keeps every finished run)
-            run = one_run(strategy, seed, args.budget, args.output, args.workers)
+            run = one_run(strategy, seed, args.budget, args.output, args.workers, args.resume)
             runs = [r for r in runs if (r["strategy"], r["seed"]) != (strategy, seed)] + [run]
             report.write_text(json.dumps(runs, indent=1))
             print(f"{strategy} seed {seed}: best {run['best']:.3f} N after "
