@@ -60,6 +60,23 @@ def refused(r: Any, field: str, limit: int, setting: str) -> None:
     assert setting in r.json()["message"]
 
 
+def race_study_posts(c: TestClient, count: int = 6) -> list[int]:
+    """`count` POST /studies released at once (a barrier), their status codes."""
+    codes: list[int] = []
+    barrier = threading.Barrier(count)
+
+    def post(seed: int) -> None:
+        barrier.wait()
+        codes.append(c.post("/studies", json={**STUDY, "seed": seed}).status_code)
+
+    threads = [threading.Thread(target=post, args=(i,)) for i in range(count)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    return codes
+
+
 @pytest.mark.parametrize(
     ("change", "field", "limit", "setting"),
     [
@@ -191,19 +208,8 @@ def test_racing_posts_respect_the_limit_on_postgresql() -> None:
         try:
             app = create_app(sessions=sqlite_sessions, settings=LIMITS)
             headers = bearer(make_key(sqlite_sessions))
-            codes: list[int] = []
-            barrier = threading.Barrier(6)
             with TestClient(app, raise_server_exceptions=False, headers=headers) as c:
-
-                def post(seed: int) -> None:
-                    barrier.wait()
-                    codes.append(c.post("/studies", json={**STUDY, "seed": seed}).status_code)
-
-                threads = [threading.Thread(target=post, args=(i,)) for i in range(6)]
-                for t in threads:
-                    t.start()
-                for t in threads:
-                    t.join()
+                codes = race_study_posts(c)
             assert sorted(codes) == [201, 201, 422, 422, 422, 422], codes
             assert rows(sqlite_sessions, Study) == 2
         finally:
@@ -337,18 +343,7 @@ def test_racing_posts_respect_the_limit_on_sqlite(
     headers = bearer(make_key(sqlite_sessions))
     with TestClient(app, raise_server_exceptions=False, headers=headers) as c:
         assert c.post("/studies", json=STUDY).status_code == 201  # one of three slots used
-        codes: list[int] = []
-        barrier = threading.Barrier(6)
-
-        def post(seed: int) -> None:
-            barrier.wait()
-            codes.append(c.post("/studies", json={**STUDY, "seed": seed}).status_code)
-
-        threads = [threading.Thread(target=post, args=(i,)) for i in range(6)]
-        for t in threads:
-            t.start()
-        for t in threads:
-            t.join()
+        codes = race_study_posts(c)
     assert sorted(codes) == [201, 201, 422, 422, 422, 422], codes
     assert rows(sqlite_sessions, Study) == 3
 
