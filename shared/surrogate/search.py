@@ -521,8 +521,10 @@ class SurrogateSearch:
         return own + warm
 
     def _failed_coordinates(self) -> FloatArray:
-        searched = self._own(self._settings.searched)
-        failed = [np.array(o.vector) for o in searched if o.fitness is None]
+        # A hull that failed at a cheap CFD level (a mesh that could not be built, a solver
+        # that ran away) is as much a place not to go back to as one that failed at the
+        # searched level: the screening is where most of the search's hulls first meet CFD.
+        failed = [np.array(o.vector) for o in self._observations if o.fitness is None]
         if not failed:
             return _empty(self._problem.dimension)
         return self._space.coordinates(failed)

@@ -178,3 +178,35 @@ def test_the_expected_improvement_stop() -> None:
 def test_bad_settings_name_the_field(field: str, value: object, message: str) -> None:
     with pytest.raises(ValueError, match=message):
         SurrogateSettings(**{field: value})  # type: ignore[arg-type]
+
+
+def test_a_hull_failed_at_the_screening_level_keeps_the_search_out_of_its_neighbourhood() -> None:
+    # rans-axi-coarse "fails" on every hull with a tail longer than 1.35 m, where the search
+    # wants to go (the optimum's tail is long): screening is where most hulls first meet CFD,
+    # so its failures must steer the search as the searched level's do. (Before they did, seed
+    # 2 proposed five hulls within 0.02 of an earlier failure.)
+    settings = SurrogateSettings(
+        budget=8, levels=("coarse", "empirical"), initial_points=1, cheap_initial=16, seed=2
+    )
+    search = SurrogateSearch(P1, settings, [A1])
+    search.attach()
+    space = ModelSpace(P1)
+    while not search.done:
+        proposals = search.ask()
+        if not proposals and search.done:
+            break
+        values = [drag(p.evaluate) for p in proposals]
+        aux = [(None, "mesh failed on purpose") if a.vector[1] > 1.35 else
+               (coarse(np.array(a.vector)), None) for a in search.pending_auxiliary]
+        search.tell(values, None, aux)
+    failed = [o for o in search.observations if o.fitness is None]
+    assert failed and all(o.fidelity == "coarse" for o in failed)
+    later = [o for o in search.observations if (o.generation or 0) > min(
+        f.generation or 0 for f in failed)]
+    assert later
+    for o in later:
+        earlier = [f.vector for f in failed if (f.generation or 0) < (o.generation or 0)]
+        if earlier:
+            d = np.min(np.linalg.norm(space.coordinates([o.vector])
+                                      - space.coordinates(earlier), axis=1))
+            assert d > 0.05, (o, d)  # the penalty's radius: not next to a failure
