@@ -5,6 +5,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 import threading
+import time
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -23,6 +24,27 @@ from workers.evaluate import evaluate
 MAX_ATTEMPTS = 2
 #: Seconds between looks at `should_stop` while waiting for results.
 STOP_POLL = 0.5
+#: Seconds between a pool worker's looks at whether the process that started it still lives.
+PARENT_POLL = 1.0
+
+
+def _exit_with_parent(parent: int) -> None:
+    """A pool worker's initializer: leave when its parent is gone.
+
+    A `hullopt` command killed by a signal cannot shut its pool down, and an orphaned worker
+    would run its solver to the end for nobody. The kernel's parent-death signal (which the
+    solver under a worker has, workers/openfoam/runner.py) does not fit here: it fires when the
+    parent *thread* that spawned the worker ends, and a pool's workers are spawned from
+    whichever study thread submitted first, which ends with its study while the pool serves
+    the others. So a thread watches the parent's pid; the worker's exit takes its solver with
+    it (the solver's own parent-death signal)."""
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(PARENT_POLL)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
 
 
 def _run_one(task: Task, payload: str, keep: str | None = None) -> str:
@@ -59,7 +81,10 @@ class LocalExecutor(Executor):
     def _new_pool(self) -> ProcessPoolExecutor:
         # spawn, not fork: gmsh and OpenMP runtimes do not survive a fork of a threaded parent.
         return ProcessPoolExecutor(
-            max_workers=self.workers, mp_context=multiprocessing.get_context("spawn")
+            max_workers=self.workers,
+            mp_context=multiprocessing.get_context("spawn"),
+            initializer=_exit_with_parent,
+            initargs=(os.getpid(),),
         )
 
     def _replace_broken(self, broken: ProcessPoolExecutor) -> None:
