@@ -80,13 +80,14 @@ COLUMNS = [
     ("lift_to_drag", "L/D", "{:.3f}"),
     ("delivered_power", "P_D W", "{:.4g}"),
     ("rpm", "n rpm", "{:.1f}"),
+    ("separation_extent", "separated", "{:.1%}"),
     ("iterations", "iter", "{}"),
     ("wall_time", "wall s", "{:.2f}"),
 ]
 
 
 def print_table(rows: list[dict[str, Any]]) -> None:
-    cols = [c for c in COLUMNS if any(c[0] in r for r in rows)]
+    cols = [c for c in COLUMNS if any(r.get(c[0]) is not None for r in rows)]
     sys.stdout.write("  ".join(f"{h:>10}" for _, h, _ in cols) + "\n")
     for r in rows:
         cells = []

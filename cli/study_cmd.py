@@ -45,6 +45,7 @@ OPTION_FIELDS = {
     "initial_points": "initial_points",
     "cheap_fidelities": "cheap_fidelities",
     "volume_floor": "volume_floor",
+    "refuse_separated": "refuse_separated",
 }
 
 
@@ -75,6 +76,13 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
                    "cheapest first (default per fidelity); give none to search one fidelity")
     p.add_argument("--volume-floor", action=argparse.BooleanOptionalAction, default=None,
                    help="surrogate: search on the volume floor (default P1, P3 yes; P2 no)")
+    separation = p.add_mutually_exclusive_group()
+    separation.add_argument("--refuse-separated", dest="refuse_separated", action="store_const",
+                            const=True, default=None,
+                            help="count a design whose RANS flow separates on the hull as "
+                            "infeasible (default for P2)")
+    separation.add_argument("--allow-separated", dest="refuse_separated", action="store_const",
+                            const=False, help="keep separated designs (default for P1, P3)")
     p.add_argument("--population", type=int)
     p.add_argument("--generations", type=int)
     p.add_argument("--seed", type=int)

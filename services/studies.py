@@ -53,12 +53,17 @@ def warm_mark(session: Session) -> dict[str, Any]:
 
 def spec_of(study: Study) -> StudySpec:
     stored = dict(study.settings)
+    # A study made before results judged separation refused none: it goes on that way when
+    # resumed (a resumed generation must see what the first attempt saw).
+    stored.setdefault("refuse_separated", False)
     return StudySpec.model_validate(stored)
 
 
 def problem_of(study: Study) -> Problem:
     spec = spec_of(study)
-    return spec.to_problem().with_settings(angle_of_attack=spec.resolved_angle)
+    return spec.to_problem().with_settings(
+        angle_of_attack=spec.resolved_angle, refuse_separated=spec.resolved_refuse_separated
+    )
 
 
 def requests_for(

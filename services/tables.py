@@ -260,6 +260,8 @@ RESULT_ROWS: tuple[tuple[str, str, str], ...] = (
     ("y_plus_min", "-", "y+"),
     ("y_plus_mean", "-", "y+"),
     ("y_plus_max", "-", "y+"),
+    ("separated", "-", "reversed axial wall shear on the hull"),
+    ("separation_extent", "-", "fraction of L with reversed wall shear"),
     ("thrust", "N", "T (P3)"),
     ("torque", "N m", "Q (P3)"),
     ("rpm", "rev/min", "n (P3)"),

@@ -21,6 +21,7 @@ from shared.fidelity import DUCTED_CASE_VERSION, get_preset
 from shared.hull import PARAMETER_NAMES, Hull, HullParameters, ParametricHull
 from shared.offsets import OffsetHull
 from shared.operating import OperatingPoint
+from shared.separation import separation_from_distribution
 
 #: Duct angle range of Eq. 10g, degrees.
 DUCT_ANGLE_BOUNDS = (5.0, 15.0)
@@ -210,6 +211,11 @@ class EvaluationResult(BaseModel):
     cells: int | None = None
     y_plus: YPlus | None = None
     pressure: PressureDistribution | None = None
+    #: reversed axial wall shear on the hull (shared/separation.py); None where it was not
+    #: judged (the empirical fidelity, a failed run, a 3-D result of an older case version)
+    separated: bool | None = None
+    #: fraction of the hull length (x-extent) with reversed axial wall shear, 0..1
+    separation_extent: float | None = Field(default=None, ge=0.0, le=1.0)
     warnings: list[str] = Field(default_factory=list)
     log_tail: str | None = None
     worker_host: str | None = None
@@ -264,9 +270,23 @@ class EvaluationResult(BaseModel):
                     "warnings": [*self.warnings, f"reported as ok, refused: {reason}"]}
         )
 
+    def with_separation_from_distribution(self, length: float) -> EvaluationResult:
+        """This result with `separated` judged from its own C_f distribution when it holds one
+        and was stored before results judged separation (an axisymmetric row of the cache);
+        otherwise unchanged. `length`: the hull's, m."""
+        if self.separated is not None or self.pressure is None or self.pressure.cf is None:
+            return self
+        sep = separation_from_distribution(self.pressure.x, self.pressure.cf, length)
+        return self.model_copy(
+            update={"separated": sep.separated, "separation_extent": sep.extent}
+        )
+
     def flat(self) -> dict[str, Any]:
-        """The CLI's per-result JSON: core fields flattened, propulsion fields inlined."""
+        """The CLI's per-result JSON: core fields flattened, propulsion fields inlined; the
+        separation verdict always present (null where it was not judged)."""
         data = self.model_dump(exclude_none=True)
+        data.setdefault("separated", None)
+        data.setdefault("separation_extent", None)
         prop = data.pop("propulsion", None)
         if prop:
             data.update(prop)

@@ -251,7 +251,11 @@ RANS_AXI_FINE = register(
 MIN_CELLS_PARALLEL_3D = 500_000
 
 #: Bumped whenever the 3-D case set-up changes what it computes (as AXI_CASE_VERSION).
-THREE_D_CASE_VERSION = 1
+#: 2: results judge separation from the hull's wall shear (shared/separation.py); a 3-D
+#: result of version 1 stored no shear to judge it from, and P2 refuses separated designs by
+#: default, so those rows are not reused. (Wedge rows keep their keys: their C_f along the
+#: hull is stored and judged when read, shared/db/evaluation_rows.py.)
+THREE_D_CASE_VERSION = 2
 
 
 def _three_d_settings(

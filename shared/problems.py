@@ -68,6 +68,9 @@ class Problem:
     self_propulsion: bool = False
     equation: str = ""
     linear: tuple[LinearInequality, ...] = field(default=())
+    #: A result whose flow separated on the hull has no fitness (the search treats it as a
+    #: failed candidate): a study's setting (StudySpec.refuse_separated), off here.
+    refuse_separated: bool = False
 
     @property
     def dimension(self) -> int:
@@ -155,6 +158,7 @@ class Problem:
         min_volume: float | None = None,
         angle_of_attack: float | None = None,
         bounds: Mapping[str, tuple[float, float]] | None = None,
+        refuse_separated: bool | None = None,
     ) -> Problem:
         """A copy with a study's settings; bounds may only narrow Eq. 10's (checked by callers)."""
         problem = self
@@ -164,6 +168,8 @@ class Problem:
             problem = replace(problem, min_volume=float(min_volume))
         if angle_of_attack is not None:
             problem = replace(problem, angle_of_attack=float(angle_of_attack))
+        if refuse_separated is not None:
+            problem = replace(problem, refuse_separated=refuse_separated)
         if bounds:
             variables = tuple(
                 replace(v, lower=float(bounds[v.name][0]), upper=float(bounds[v.name][1]))

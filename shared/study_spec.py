@@ -66,6 +66,9 @@ CHEAP_FIDELITIES: dict[str, tuple[str, ...]] = {
     "rans-3d-coarse": ("empirical",),
     "rans-3d": ("empirical", "rans-3d-coarse"),
 }
+#: Whether a result whose flow separated on the hull counts as a failed candidate, per problem
+#: (docs/cfd.md and docs/cfd-3d.md, "Separation", give the measurements behind each).
+REFUSE_SEPARATED = {"P1": False, "P2": True, "P3": False}
 #: Whether the search keeps to the volume floor ∇ = c_g, per problem: drag (P1) and delivered
 #: power (P3) grow with the volume at fixed shape, so their optima lie on it; D/L (P2) need not.
 VOLUME_FLOOR = {"P1": True, "P2": False, "P3": True}
@@ -149,6 +152,12 @@ class StudySpec(BaseModel):
     volume_floor: bool | None = Field(
         default=None,
         description="surrogate: search on the volume floor ∇ = c_g (default: P1 and P3 yes, P2 no)",
+    )
+    refuse_separated: bool | None = Field(
+        default=None,
+        description="count a design whose RANS flow separates on the hull (reversed wall shear "
+        "on the stern) as infeasible; default per problem: P2 yes, P1 and P3 no "
+        "(docs/cfd.md, docs/cfd-3d.md: Separation)",
     )
     population: int = Field(default=20, ge=MIN_POPULATION, le=MAX_POPULATION)
     generations: int = Field(default=22, ge=1, le=MAX_GENERATIONS)
@@ -357,6 +366,12 @@ class StudySpec(BaseModel):
         return VOLUME_FLOOR[self.problem]
 
     @property
+    def resolved_refuse_separated(self) -> bool:
+        if self.refuse_separated is not None:
+            return self.refuse_separated
+        return REFUSE_SEPARATED[self.problem]
+
+    @property
     def planned_generations(self) -> int:
         """Generations the study runs at most: the GA's count, or the surrogate's initial design
         and then one generation per batch (and one screening generation before each, with a
@@ -395,6 +410,7 @@ class StudySpec(BaseModel):
             fidelity=self.resolved_fidelity,
             final_fidelity=self.resolved_final_fidelity or "none",
             min_volume=self.to_problem().min_volume,
+            refuse_separated=self.resolved_refuse_separated,
         )
         if self.strategy == "surrogate":
             data.update(

@@ -49,6 +49,10 @@ class ProblemOut(BaseModel):
     angle_of_attack: float = Field(description="default, degrees")
     default_fidelity: str
     fidelities: list[str] = Field(description="presets that can evaluate this problem")
+    refuse_separated: bool = Field(
+        description="default of a study's refuse_separated: whether a design whose flow "
+        "separates on the hull counts as infeasible"
+    )
 
 
 class DesignOut(BaseModel):

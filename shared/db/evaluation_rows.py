@@ -37,7 +37,13 @@ def result_of(row: Evaluation) -> EvaluationResult | None:
     if row.status not in SETTLED or row.result is None:
         return None
     # Checked again on the way out: rows stored before the check existed may hold a runaway.
-    return EvaluationResult.model_validate(row.result).checked()
+    result = EvaluationResult.model_validate(row.result).checked()
+    if result.separated is None and result.pressure is not None and row.request is not None:
+        # a wedge row stored before results judged separation: judged from its own C_f, as
+        # the worker judges a fresh one (3-D rows of that age hold no shear; their case
+        # version was bumped instead, shared/fidelity.py)
+        result = result.with_separation_from_distribution(request_of(row).hull.build().length)
+    return result
 
 
 def store(session: Session, evaluation_id: int, result: EvaluationResult) -> bool:

@@ -100,12 +100,16 @@ def test_form_shows_api_messages_then_starts_a_study(server: Server, browser: Br
     page.fill("#in-population", "6")
     page.fill("#in-speeds", "2.152")
     page.fill("#in-generations", "3")
+    assert "default of P1 (allow)" in page.text_content("#in-refuse_separated")
+    page.select_option("#in-refuse_separated", "true")
     wait_js(
         page,
         "document.querySelector('#error-population').textContent === ''", timeout=WAIT
     )
     page.click("#submit")
     page.wait_for_url("**/ui/#/studies/*", timeout=WAIT)
+    study_id = page.url.rsplit("/", 1)[-1]
+    assert server.get(f"/studies/{study_id}")["settings"]["refuse_separated"] is True
     wait_js(
         page,
         "document.querySelector('#study-status').textContent === 'completed'", timeout=WAIT

@@ -95,6 +95,8 @@ def test_post_smallest_study(client: TestClient) -> None:
         ({**SMALLEST, "population": "many"}, "population", "valid integer"),
         ({**SMALLEST, "population": "20"}, "population", "valid integer"),
         ({**SMALLEST, "seed_parent": 0}, "seed_parent", "valid boolean"),
+        ({**SMALLEST, "refuse_separated": "yes"}, "refuse_separated", "valid boolean"),
+        ({**SMALLEST, "refuse_separated": 1}, "refuse_separated", "valid boolean"),
         ({**SMALLEST, "bounds": {"max_radius": ["0.13", 0.16]}}, "bounds", "valid number"),
     ],
 )
@@ -109,6 +111,18 @@ def test_bad_study_names_field_and_limit(
     assert any(words in d["msg"] for d in hits), detail
     assert words in r.json()["message"]
     assert count(sessions, Study) == 0
+
+
+def test_refuse_separated_is_stored_resolved(client: TestClient) -> None:
+    default = client.post("/studies", json=SMALLEST)
+    assert default.status_code == 201, default.text
+    assert default.json()["settings"]["refuse_separated"] is (SMALLEST["problem"] == "P2")
+    chosen = client.post("/studies", json={**SMALLEST, "refuse_separated": True})
+    assert chosen.status_code == 201, chosen.text
+    assert chosen.json()["settings"]["refuse_separated"] is True
+    problems = {p["name"]: p for p in client.get("/problems").json()}
+    assert problems["P2"]["refuse_separated"] is True
+    assert problems["P1"]["refuse_separated"] is False
 
 
 def test_study_with_narrowed_bounds(client: TestClient) -> None:

@@ -97,11 +97,33 @@ def test_incidence_gives_lift_a_nose_up_moment_and_a_checked_mesh(
     assert r.pitching_moment is not None and r.pitching_moment > 0.0
     assert r.friction_drag is not None and r.pressure_drag is not None
     assert r.drag == pytest.approx(r.friction_drag + r.pressure_drag)
+    # A1's stern stays attached at 6° (the axial wall shear is positive on every hull face,
+    # tip included: min C_f,x 1.4e-4 measured; docs/cfd-3d.md, Separation)
+    assert r.separated is False and r.separation_extent == 0.0
     assert r.case_dir is not None
     report = check_mesh(Path(r.case_dir))
     assert report.ok_except_aspect_ratio, report.failures
     assert report.cell_types.get("prisms", 0) > 0  # the axis cells
     assert report.max_non_orthogonality is not None and report.max_non_orthogonality < 70.0
+
+
+#: The P2 optimum of docs/cfd-3d.md's study on rans-3d-coarse (tail exponent 8.14, a tail-tip
+#: half-angle near 48°): 78 % worse than A1 at rans-3d, its stern separated.
+BLUFF_P2_OPTIMUM = {"nose_length": 1.160, "mid_length": 0.870, "tail_length": 1.037,
+                    "max_radius": 0.1402, "nose_exponent": 3.98, "tail_exponent": 8.14}
+
+
+def test_the_bluff_p2_optimum_is_reported_separated(case_root: Path) -> None:
+    """Measured once: reversed axial shear from x/L = 0.954, on the lee side first, over 3.6 %
+    of L; a study refusing separated designs (P2's default) would not have kept it."""
+    r = evaluate(EvaluationRequest(
+        hull=HullSpec(parameters=BLUFF_P2_OPTIMUM),
+        operating_point=OperatingPoint(speed=1.0, angle_of_attack=6.0),
+        fidelity="rans-3d-coarse",
+    ))
+    assert r.status == "ok", r.reason
+    assert r.separated is True
+    assert r.separation_extent is not None and 0.01 < r.separation_extent < 0.1
 
 
 def test_cli_sweeps_angles_with_lift_drag_and_moment(case_root: Path) -> None:
@@ -116,5 +138,6 @@ def test_cli_sweeps_angles_with_lift_drag_and_moment(case_root: Path) -> None:
         assert r["status"] == "ok", r.get("reason")
         for key in ("lift", "drag", "lift_to_drag", "pitching_moment"):
             assert isinstance(r[key], float), key
+        assert isinstance(r["separated"], bool)
     # lift grows faster than drag with incidence
     assert results[1]["lift_to_drag"] > results[0]["lift_to_drag"] > 0.0

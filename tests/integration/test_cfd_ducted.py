@@ -52,6 +52,11 @@ def test_a1_self_propels_with_physically_sensible_figures(case_root: Path, tmp_p
     # (the stop signal lands an iteration or two apart)
     bare = evaluate(p3_request(get_design("A1").params).model_copy(update={"duct_angle": None}))
     assert bare.drag == pytest.approx(p.bare_hull_drag, rel=1e-3)
+    # separation is judged on the propelled run's hull; the bare hull is attached (measured:
+    # reversed shear under the duct's leading edge, 1.8 % of L propelled; docs/cfd.md)
+    assert bare.separated is False
+    assert r.separated is not None and r.separation_extent is not None
+    assert 0.0 <= r.separation_extent < 0.1
     # no cold restart: every propelled run started from the last one's written fields
     assert r.case_dir is not None
     starts = sorted(int(d.name) for d in (Path(r.case_dir) / "postProcessing" / "wallForces")

@@ -15,13 +15,14 @@ from shared.evaluation import EvaluationRequest, HullSpec
 from shared.fidelity import PRESETS, get_preset
 from shared.operating import OperatingPoint
 
+#: The 3-D presets' pins moved with THREE_D_CASE_VERSION 2 (results judge separation, issue 14).
 FINGERPRINTS = {
     "empirical": "78a96afdfdb8b394",
     "rans-axi-coarse": "f89931f5e415c0f3",
     "rans-axi": "54608b828047841c",
     "rans-axi-fine": "35c8f880df3f7905",
-    "rans-3d-coarse": "486e5b1edb7ca09e",
-    "rans-3d": "9c1467ad697c2f82",
+    "rans-3d-coarse": "ff24896877d329b5",
+    "rans-3d": "fea7e00112148988",
 }
 
 #: (fidelity, speed, angle of attack, duct angle, mesh refinement) -> key, for A1
@@ -49,13 +50,13 @@ CACHE_KEYS = {
     ("rans-axi-fine", 2.152, 0.0, None, 0.5):
         "3215b4e303e430c2d6917c3571c5c42613950af9028b4237981f272679820675",
     ("rans-3d-coarse", 2.152, 0.0, None, 1.0):
-        "3a57c64ba55543b4972d41ec291c1e6a859dd28b815810ec965bf2a310c8d227",
+        "81dde56d2eb9a9b9b87f5310bac399126cb6ee06116b09a588b4a2c4ddaf66ca",
     ("rans-3d-coarse", 1.0, 6.0, None, 1.0):
-        "777db1a5d60fa3724f55c0c1feeb02eb92c6604cce1769f8750678626c4b55f3",
+        "c85abc8e7e9d0b712f932979e1722d270c7a8167374f00c6ccf9421ae3e38b66",
     ("rans-3d", 2.152, 0.0, None, 1.0):
-        "0ed2eb9e05c978489263381fc8bcf2c13c947c53f7632e929f0a65f66dc038c5",
+        "ded9fc0ec15007ed2251a49dd1e859ef7e47304fefc1d9855d5a1dfd4c9fae31",
     ("rans-3d", 1.0, 6.0, None, 1.0):
-        "bd2994d68636219b5ee58387a71775be249f5b8ef777e020c62e195795d9d39a",
+        "86a47028727b0d19d1388673038e6035e25863446e99ec0e65cb924800cb5011",
 }  # fmt: skip
 
 

@@ -31,7 +31,11 @@ from workers.openfoam.case_run import (
     run_case,
     unsettled_warning,
 )
-from workers.openfoam.results import body_forces, surface_distribution
+from workers.openfoam.results import (
+    body_forces,
+    distribution_separation,
+    surface_distribution,
+)
 from workers.openfoam.runner import RunOutcome
 
 #: Why an axisymmetric preset refuses incidence (a P3 request at incidence too).
@@ -94,6 +98,7 @@ def _result(case: Case, outcome: RunOutcome) -> EvaluationResult:
     if y_plus is not None and target <= 5.0 and y_plus.max > 5.0:
         warnings.append(f"y+ reaches {y_plus.max:.1f} on a near-wall-resolved mesh")
     dist = surface_distribution(case.case_dir, mesh.wedge, speed)
+    separation = distribution_separation(dist, case.hull.length)
     for name, value in (("drag", forces.drag), ("cdv", forces.cdv)):
         if not math.isfinite(value):
             return EvaluationResult.failed(request, f"non-finite {name}", **common)
@@ -115,6 +120,8 @@ def _result(case: Case, outcome: RunOutcome) -> EvaluationResult:
             x=[float(v) for v in dist.x], cp=[float(v) for v in dist.cp],
             cf=[float(v) for v in dist.cf],
         ),
+        separated=separation.separated,
+        separation_extent=separation.extent,
         warnings=warnings,
         **common,
     )

@@ -70,7 +70,13 @@ from workers.openfoam.propeller import (
     write_cell_set,
     write_fv_options,
 )
-from workers.openfoam.results import BodyForces, body_forces, latest_time_dir
+from workers.openfoam.results import (
+    BodyForces,
+    body_forces,
+    distribution_separation,
+    latest_time_dir,
+    surface_distribution,
+)
 from workers.openfoam.runner import RunOutcome, run_solver
 
 #: Patch types of the ducted case: the single-body domain's plus the duct wall.
@@ -281,6 +287,11 @@ def _result(
         )
     if point.delivered_power <= point.effective_power:
         warnings.append("delivered power below effective power (η_D ≥ 1): check the run")
+    # judged on the last propelled run: the stern flow the design has in service (the disk's
+    # suction changes the stern's pressure gradient from the towed run's)
+    case = loop.case
+    dist = surface_distribution(case.case_dir, case.mesh.wedge, case.setup.speed)
+    separation = distribution_separation(dist, case.hull.length)
     return EvaluationResult(
         status="ok",
         fidelity=request.fidelity,
@@ -311,6 +322,8 @@ def _result(
         iterations=loop.iterations,
         stop_reason="self-propelled",
         cells=loop.case.cells,
+        separated=separation.separated,
+        separation_extent=separation.extent,
         warnings=warnings,
         solver_version=solver_version,
     )

@@ -35,7 +35,11 @@ from workers.openfoam.case_run import (
 )
 from workers.openfoam.convergence import ConvergenceCriteria, Judgement, judge_all
 from workers.openfoam.parsing import ForceHistory, read_force_dat
-from workers.openfoam.results import incidence_forces, wind_axis_histories
+from workers.openfoam.results import (
+    axial_shear_separation,
+    incidence_forces,
+    wind_axis_histories,
+)
 from workers.openfoam.runner import RunOutcome
 
 
@@ -112,6 +116,7 @@ def _result(case: Case, outcome: RunOutcome) -> EvaluationResult:
     unsettled = unsettled_warning(outcome, "lift and drag had not both settled")
     warnings: list[str] = [unsettled] if unsettled else []
     y_plus = read_y_plus(case.case_dir)
+    separation = axial_shear_separation(case.case_dir, case.mesh.wedge, speed, case.hull.length)
     return EvaluationResult(
         status="ok",
         fidelity=request.fidelity,
@@ -128,6 +133,8 @@ def _result(case: Case, outcome: RunOutcome) -> EvaluationResult:
         lift_to_drag=f.lift / f.drag if f.drag > 0.0 else None,
         pitching_moment=f.pitching_moment,
         y_plus=y_plus,
+        separated=separation.separated,
+        separation_extent=separation.extent,
         warnings=warnings,
         **common,
     )

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from shared.physics.axes import nose_up_moment, wind_axes
+from shared.separation import Separation, detect_separation, separation_from_distribution
 from workers.meshing.blocking import HULL
 from workers.meshing.wedge import PolyMesh
 from workers.openfoam.parsing import (
@@ -114,6 +115,38 @@ def surface_distribution(case_dir: Path, mesh: PolyMesh, speed: float) -> Surfac
     cf = -np.einsum("ij,ij->i", tau, tangents) / q
     order = np.argsort(centres[:, 0])
     return SurfaceDistribution(centres[order, 0], cp[order], cf[order])
+
+
+def distribution_separation(dist: SurfaceDistribution, length: float) -> Separation:
+    """Separation on a wedge: from the C_f along the meridian it reports (so a result read back
+    from the cache judges it the same way, shared.evaluation)."""
+    return separation_from_distribution(dist.x, dist.cf, length)
+
+
+def hull_x_bounds(mesh: PolyMesh) -> tuple[FloatArray, FloatArray]:
+    """Smallest and largest x of each hull face, in patch order."""
+    patch = mesh.patch(HULL)
+    faces = mesh.faces[patch.start : patch.start + patch.size]
+    lo = np.asarray([mesh.points[list(f), 0].min() for f in faces], dtype=np.float64)
+    hi = np.asarray([mesh.points[list(f), 0].max() for f in faces], dtype=np.float64)
+    return lo, hi
+
+
+def axial_shear_separation(
+    case_dir: Path, mesh: PolyMesh, speed: float, length: float
+) -> Separation:
+    """Separation on a 3-D mesh: every hull face's axial skin friction, from the x-component of
+    the wall shear (the body's axis is x at every incidence: the stream is inclined, not the
+    body), a station counting as reversed when any face around it is."""
+    tau = read_patch_field(
+        (latest_time_dir(case_dir) / "wallShearStress").read_text(errors="replace"), HULL
+    )
+    lo, hi = hull_x_bounds(mesh)
+    if len(tau) != len(lo):
+        raise ValueError(f"wallShearStress has {len(tau)} hull faces, the mesh {len(lo)}")
+    # the stress the wall exerts on the fluid: friction on the hull along +x is -tau_x
+    cf_axial = -tau[:, 0] / (0.5 * speed**2)
+    return detect_separation(lo, hi, cf_axial, length)
 
 
 #: The half domain carries half the body: the mirror image across the symmetry plane z = 0

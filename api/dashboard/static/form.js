@@ -41,6 +41,8 @@ export function formView(root) {
     .map(([v, t]) => el("option", { value: v }, t)));
   const fidelity = el("select", {});
   const finalFidelity = el("select", {});
+  const separated = el("select", {}, [["", "default of the problem"], ["true", "refuse (infeasible)"], ["false", "allow"]]
+    .map(([v, t]) => el("option", { value: v }, t)));
   const bounds = el("div", { class: "bounds", id: "bounds" });
 
   form.append(
@@ -62,6 +64,8 @@ export function formView(root) {
           "stop after this many generations without improvement"),
     field("min_volume", "Minimum volume (m³)", el("input", { type: "text", placeholder: "0.148" })),
     field("seed_parent", "Seed with A1", el("input", { type: "checkbox", checked: true })),
+    field("refuse_separated", "Separated designs", separated,
+          "a RANS flow with reversed wall shear on the hull: counted as infeasible or kept"),
     field("final_fidelity", "Re-evaluate the optimum at", finalFidelity),
     field("bounds", "Bounds (within Eq. 10)", bounds),
     el("div", { class: "actions" }, el("button", { type: "submit", id: "submit" }, "Start study")),
@@ -76,6 +80,7 @@ export function formView(root) {
       ...p.fidelities.map((f) => el("option", { value: f }, f)));
     fields.speeds.input.placeholder = `default ${p.speeds.join(", ")}`;
     fields.angle_of_attack.wrap.hidden = p.name !== "P2";
+    separated.options[0].textContent = `default of ${p.name} (${p.refuse_separated ? "refuse" : "allow"})`;
     showStrategy();
     clear(bounds).append(...p.variables.map((v) => el("div", { class: "bound" },
       el("span", {}, `${v.name} ${v.symbol}${v.unit === "-" ? "" : ` (${v.unit})`}`),
@@ -106,6 +111,7 @@ export function formView(root) {
     const vol = number(v("min_volume"));
     if (vol !== undefined) out.min_volume = vol;
     out.seed_parent = fields.seed_parent.input.checked;
+    if (separated.value) out.refuse_separated = separated.value === "true";
     const b = {};
     for (const input of bounds.querySelectorAll("input")) {
       if (!input.value.trim()) continue;

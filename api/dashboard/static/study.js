@@ -176,6 +176,12 @@ export function studyView(root, id, query) {
         rows: e.quantities });
       fill(holder, table.node);
       if (e.reason) holder.append(el("p", { class: "error" }, e.reason));
+      const r = e.result || {};
+      if (r.separated === true || r.separated === false) {
+        holder.append(el("p", { id: "separation", class: r.separated ? "error" : "hint" }, r.separated
+          ? `Flow separated: reversed wall shear over ${(100 * r.separation_extent).toFixed(1)} % of the hull length (the stern); drag and lift of a separated stern are uncertain at this fidelity.`
+          : "Flow attached: no reversed wall shear on the hull."));
+      }
       if (e.links.pressure_svg) {
         const img = el("img", { id: "plot-pressure", alt: "pressure coefficient along the hull" });
         holder.append(el("figure", { class: "plot" }, img, el("figcaption", {}, "C_p along the hull (Fig. 10) ",
