@@ -60,6 +60,7 @@ def spec_for(strategy: str, seed: int, budget: int) -> StudySpec:
 def one_run(
     strategy: str, seed: int, budget: int, out: Path, workers: int, resume: bool = False
 ) -> dict[str, Any]:
+    """One study at rans-axi; its best after each checkpoint and after its whole budget."""
     folder = out / f"{strategy}-seed{seed}"
     folder.mkdir(parents=True, exist_ok=True)
     db = folder / "hullopt.db"
@@ -80,11 +81,22 @@ def one_run(
             with session_scope(sessions) as session:
                 study_id = create_study(session, spec_for(strategy, seed, budget)).id
         Coordinator(sessions, executor).run(study_id)
-    return summarise(strategy, seed, sessions, study_id, time.perf_counter() - t0)
+    wall = time.perf_counter() - t0
+    return summarise(strategy, seed, sessions, study_id, wall, checkpoints_for(budget))
+
+
+def checkpoints_for(budget: int) -> tuple[int, ...]:
+    """20, 40, 60 and the budget itself (a run of budget 24 is also read at 24)."""
+    return tuple(sorted({*CHECKPOINTS, budget}))
 
 
 def summarise(
-    strategy: str, seed: int, sessions: Any, study_id: str, wall: float
+    strategy: str,
+    seed: int,
+    sessions: Any,
+    study_id: str,
+    wall: float,
+    checkpoints: tuple[int, ...] = CHECKPOINTS,
 ) -> dict[str, Any]:
     """One finished run's figures, from its database."""
     with session_scope(sessions) as session:
@@ -112,7 +124,7 @@ def summarise(
     # what it evaluated.
     best_after: dict[str, float | None] = {}
     evaluated = sum(d is not None for d in drags)
-    for k in CHECKPOINTS:
+    for k in checkpoints:
         seen = [d for d in drags[:k] if d is not None]
         cut_short = evaluated < k and summary["stop_reason"] != STOP_EI
         best_after[str(k)] = min(seen) if seen and not cut_short else None
@@ -161,7 +173,9 @@ def main() -> None:
         _engine, sessions = open_database(f"sqlite:///{db_path}")
         with session_scope(sessions) as session:
             study_id = session.scalars(select(Study.id)).one()  # a run's database holds one
-        run = summarise(strategy, int(seed_text), sessions, study_id, 0.0)
+        run = summarise(
+            strategy, int(seed_text), sessions, study_id, 0.0, checkpoints_for(args.budget)
+        )
         runs = [r for r in runs if (r["strategy"], r["seed"]) != (strategy, int(seed_text))]
         runs.append(run)
         report.write_text(json.dumps(runs, indent=1))
@@ -178,12 +192,13 @@ def main() -> None:
                   f"{run['evaluations_by_fidelity']['rans-axi-coarse']} at rans-axi-coarse, "
                   f"{run['wall_seconds'] / 60:.1f} min", flush=True)
     print("\nbest drag at rans-axi (N) after k evaluations at rans-axi, per seed:")
-    print(f"{'strategy':<26}{'seed':>5}" + "".join(f"{k:>9}" for k in CHECKPOINTS)
+    columns = sorted({int(k) for r in runs for k in r["best_after"]})
+    print(f"{'strategy':<26}{'seed':>5}" + "".join(f"{k:>9}" for k in columns)
           + f"{'coarse':>8}{'wall min':>10}")
     for r in sorted(runs, key=lambda r: (r["strategy"], r["seed"])):
         cells = "".join(
             f"{r['best_after'][str(k)]:9.3f}" if r["best_after"].get(str(k)) else f"{'-':>9}"
-            for k in CHECKPOINTS
+            for k in columns
         )
         print(f"{r['strategy']:<26}{r['seed']:>5}{cells}"
               f"{r['evaluations_by_fidelity']['rans-axi-coarse']:>8}"
