@@ -103,6 +103,8 @@ class _Loop:
     last_upstream: np.ndarray | None = None
     #: runs that stopped at the iteration limit with the forces still moving
     unsettled: list[str] = field(default_factory=list)
+    #: each run's (by its start time) iteration at which its forces settled
+    settled_at: dict[int, float | None] = field(default_factory=dict)
 
     def latest(self) -> int:
         return round(float(latest_time_dir(self.case.case_dir).name))
@@ -120,12 +122,14 @@ class _Loop:
         if outcome.status == "max-iterations":
             self.unsettled.append(what)
         self.iterations += max(0, outcome.iterations - start)
+        self.settled_at[start] = outcome.settled_at
         return outcome
 
     def forces(self, patch: str, start: int) -> BodyForces:
         case = self.case
         path = case.case_dir / "postProcessing" / forces_name(patch) / str(start) / "force.dat"
-        return body_forces(read_force_dat(path), case.criteria.window,
+        history = read_force_dat(path).until(self.settled_at.get(start))
+        return body_forces(history, case.criteria.window,
                            case.mesh.wedge.wedge_angle, case.fluid.density, case.setup.speed,
                            case.hull.volume)
 

@@ -106,7 +106,7 @@ def _result(case: Case, outcome: RunOutcome) -> EvaluationResult:
     speed = request.operating_point.speed
     alpha = request.operating_point.angle_of_attack
     out = case.case_dir / "postProcessing" / FORCES_NAME / "0"
-    moments = read_force_dat(out / "moment.dat")
+    moments = read_force_dat(out / "moment.dat").until(outcome.settled_at)
     f = incidence_forces(outcome.forces, moments, case.criteria.window, alpha, fluid.density,
                          speed, case.hull.volume)
     for name, value in (("drag", f.drag), ("lift", f.lift), ("pitching moment",

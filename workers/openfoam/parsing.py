@@ -35,6 +35,17 @@ class ForceHistory:
         """x force (the free stream is along +x), N."""
         return self.total[:, 0]
 
+    def head(self, n: int) -> ForceHistory:
+        """The first n rows."""
+        return ForceHistory(self.iteration[:n], self.total[:n], self.pressure[:n],
+                            self.viscous[:n])
+
+    def until(self, iteration: float | None) -> ForceHistory:
+        """The rows up to and including `iteration` (all of them for None)."""
+        if iteration is None:
+            return self
+        return self.head(int(np.searchsorted(self.iteration, iteration, side="right")))
+
 
 def parse_force_dat(text: str) -> ForceHistory:
     """Rows of ``time (total) (pressure) (viscous)``; comments and a half-written last line

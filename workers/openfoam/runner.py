@@ -88,6 +88,9 @@ class RunOutcome:
     build: str | None = None
     log_path: Path | None = None
     leftover_processes: list[int] = field(default_factory=list)
+    #: the iteration at which the forces first settled (a settled run; None otherwise): the
+    #: result is read from the history up to it, whatever the solver ran after it
+    settled_at: float | None = None
 
     @property
     def ok(self) -> bool:
@@ -278,6 +281,13 @@ def run_solver(
                 judgement = watch(history)
     if status in ("settled", "max-iterations") and parsed.non_finite:
         status, reason = "diverged", "non-finite residual in the solver log"
+    settled_at: float | None = None
+    if status == "settled":
+        n = first_settled(history, watch)
+        if n is not None:
+            history = history.head(n)
+            settled_at = float(history.iteration[-1])
+            judgement = watch(history)
     return RunOutcome(
         status=status,
         reason=reason,
@@ -289,4 +299,19 @@ def run_solver(
         build=parsed.build,
         log_path=log_path,
         leftover_processes=leftovers,
+        settled_at=settled_at,
     )
+
+
+def first_settled(history: ForceHistory, watch: Callable[[ForceHistory], Judgement]) -> int | None:
+    """The number of rows at which `watch` first calls the history settled.
+
+    The runner looks at the history every `poll` seconds and the solver runs on for an
+    iteration or more after the stop signal, so how far past that point a run goes depends on
+    the machine's load. Read at the point itself, a result is the same on an idle machine and
+    a busy one (a model-driven search amplifies a difference in the sixth digit into another
+    history)."""
+    for n in range(1, len(history) + 1):
+        if watch(history.head(n)).verdict == "settled":
+            return n
+    return None
