@@ -12,5 +12,5 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 exec .venv/bin/hullopt study run --problem P1 --speed 2.152 --fidelity rans-axi \
-    --strategy surrogate --budget 24 --seed 1 --final-fidelity rans-axi \
+    --strategy surrogate --budget 40 --seed 1 --final-fidelity rans-axi \
     --output results/demo "$@"
