@@ -33,7 +33,7 @@ SUMMARY_FIELDS = (
     "status", "reason", "speed", "angle_of_attack", "drag", "friction_drag", "pressure_drag",
     "cdv", "cfv", "cvv", "lift", "clv", "lift_to_drag", "pitching_moment", "delivered_power", "rpm",
     "iterations",
-    "stop_reason", "wall_time", "cells", "y_plus", "warnings",
+    "stop_reason", "wall_time", "cells", "y_plus", "separated", "separation_extent", "warnings",
 )  # fmt: skip
 
 #: Evaluates requests through the evaluation cache and an executor, results in the order given
