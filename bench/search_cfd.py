@@ -122,11 +122,11 @@ def summarise(
     # A run stopped by its expected-improvement rule keeps its best for the later columns; one
     # that ran out of budget or was cut short (an imported partial run) has no figure past
     # what it evaluated.
+    # A failed evaluation was spent all the same: it counts towards k.
     best_after: dict[str, float | None] = {}
-    evaluated = sum(d is not None for d in drags)
     for k in checkpoints:
         seen = [d for d in drags[:k] if d is not None]
-        cut_short = evaluated < k and summary["stop_reason"] != STOP_EI
+        cut_short = len(drags) < k and summary["stop_reason"] != STOP_EI
         best_after[str(k)] = min(seen) if seen and not cut_short else None
     return {
         "strategy": strategy,
