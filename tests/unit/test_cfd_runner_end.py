@@ -33,16 +33,24 @@ echo "End"
 """
 
 
+def install_solver(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, name: str, script: str
+) -> None:
+    """Put a stand-in solver script on PATH under `name`."""
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir()
+    fake = bin_dir / name
+    fake.write_text(script)
+    fake.chmod(fake.stat().st_mode | stat.S_IEXEC)
+    monkeypatch.setenv("PATH", f"{bin_dir}{os.pathsep}{os.environ['PATH']}")
+
+
 @pytest.mark.parametrize(("late", "verdict"), [("-1e19", "diverged"), ("2.0", "max-iterations")])
 def test_a_late_runaway_is_divergence(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, late: str, verdict: str
 ) -> None:
-    bin_dir = tmp_path / "bin"
-    bin_dir.mkdir()
-    fake = bin_dir / "fakeFoam"
-    fake.write_text(FAKE_SOLVER.replace("{start}", "280").replace("{late}", late))
-    fake.chmod(fake.stat().st_mode | stat.S_IEXEC)
-    monkeypatch.setenv("PATH", f"{bin_dir}{os.pathsep}{os.environ['PATH']}")
+    install_solver(tmp_path, monkeypatch, "fakeFoam",
+                   FAKE_SOLVER.replace("{start}", "280").replace("{late}", late))
     case = tmp_path / "case"
     case.mkdir()
     # a tolerance no history meets, so the run can only end at its limit or as divergence
@@ -79,12 +87,7 @@ echo "End"
 def test_a_settled_result_does_not_depend_on_when_the_runner_looked(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    bin_dir = tmp_path / "bin"
-    bin_dir.mkdir()
-    fake = bin_dir / "slowFoam"
-    fake.write_text(SLOW_SOLVER)
-    fake.chmod(fake.stat().st_mode | stat.S_IEXEC)
-    monkeypatch.setenv("PATH", f"{bin_dir}{os.pathsep}{os.environ['PATH']}")
+    install_solver(tmp_path, monkeypatch, "slowFoam", SLOW_SOLVER)
     criteria = ConvergenceCriteria(window=10, tolerance=2e-4, min_iterations=30,
                                    max_iterations=400)
     # where the drag 2 + 1/i first settles, judged row by row
